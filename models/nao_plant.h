@@ -12,7 +12,8 @@
  *    torque = clamp(kp (target - q) - b qdot, +-effort), PWM duty saturation at stall.
  *  - NAO_SERVO_WEBOTS: the reference simulator's position control (Webots RotationalMotor
  *    with the Nao.proto numbers): target velocity = P (target - q) clamped to maxVelocity,
- *    tracked by a velocity loop of gain kv with at most maxTorque; implicit integration.
+ *    tracked by a velocity loop of gain kv with at most maxTorque; the loop's damping is
+ *    integrated implicitly (armature h kv, docs/model.md).
  * stiffness_scale multiplies kp (motor) or P (webots); damping_scale the back-EMF b (motor)
  * or the velocity-loop gain kv (webots); torque_scale every torque limit.
  * NAO_SOLE_NAO: the NAO's sole outline (160 x 90 mm); NAO_SOLE_WEBOTS: Nao.proto's foot
@@ -38,7 +39,7 @@ typedef struct {
 
 /* Each servo law's own physics step (s) and integrator: see docs/model.md. */
 #define NAO_MOTOR_STEP_S 0.002
-#define NAO_WEBOTS_STEP_S 0.0005
+#define NAO_WEBOTS_STEP_S 0.002
 /* The Webots law's velocity loop gain, N m s/rad (docs/model.md). */
 #define NAO_WEBOTS_KV_NMS 100.0
 

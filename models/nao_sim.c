@@ -104,6 +104,9 @@ int nao_sim_open(nao_sim_t *s, const char *scene_xml_path, char *err, int err_le
             bad_what = "option timestep does not divide the 10 ms control tick";
         }
     }
+    if (!bad_what && (s->m->nq > NAO_SIM_MAX_NQ || s->m->nv > NAO_SIM_MAX_NV)) {
+        bad_what = "more degrees of freedom than NAO_SIM_MAX_NQ / NAO_SIM_MAX_NV";
+    }
     if (!bad_what && (mj_name2id(s->m, mjOBJ_KEY, "straight") < 0 ||
                       mj_name2id(s->m, mjOBJ_KEY, "stance") < 0)) {
         bad_what = "missing keyframe \"straight\" or \"stance\"";
@@ -211,24 +214,30 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
             fr[1] *= p->torque_scale;
             continue;
         }
-        /* Webots: force = kv (ctrl - qdot), ctrl = clamp(P (target - q), +-vmax) set by
-         * nao_sim_servo_update every step. No joint friction (Webots' default). */
-        double vmax = k_wb_vmax[j] > 0.0 ? k_wb_vmax[j] : *stall / -b[2];
+        /* Webots: tau = clamp(kv (v* - qdot), +-maxTorque), v* = clamp(P (target - q),
+         * +-maxVelocity), computed by nao_sim_servo_update every step and applied as the
+         * actuator's force (ctrl = force, no bias, no MuJoCo clamp: the clamp is ours).
+         * The loop's damping is integrated implicitly through the armature h kv (docs/model.md
+         * "Webots' law in MuJoCo"). No joint friction (Webots' default). */
+        int dof = m->jnt_dofadr[s->joint_id[j]];
         double tau = k_wb_tau[j] > 0.0 ? k_wb_tau[j] : fr[1];
-        double kv = NAO_WEBOTS_KV_NMS * p->damping_scale;
         s->servo_p[j] = WB_P_PER_S * p->stiffness_scale;
-        g[0] = kv;
-        b[0] = 0.0;
-        b[1] = 0.0;
-        b[2] = -kv;
-        fr[0] = -tau * p->torque_scale;
-        fr[1] = tau * p->torque_scale;
-        cr[0] = -vmax;
-        cr[1] = vmax;
-        m->dof_frictionloss[m->jnt_dofadr[s->joint_id[j]]] = 0.0;
+        s->servo_vmax[j] = k_wb_vmax[j] > 0.0 ? k_wb_vmax[j] : *stall / -b[2];
+        s->servo_kv[j] = NAO_WEBOTS_KV_NMS * p->damping_scale;
+        s->servo_tau[j] = tau * p->torque_scale;
+        g[0] = 1.0;
+        b[0] = b[1] = b[2] = 0.0;
+        m->actuator_forcelimited[a] = 0;
+        m->actuator_ctrllimited[a] = 0;
+        fr[0] = -s->servo_tau[j];
+        fr[1] = s->servo_tau[j];
+        cr[0] = -s->servo_tau[j];
+        cr[1] = s->servo_tau[j];
+        s->servo_armature[j] = m->dof_armature[dof];
+        m->dof_frictionloss[dof] = 0.0;
     }
     if (p->servo == NAO_SERVO_WEBOTS) {
-        m->opt.integrator = mjINT_IMPLICIT;
+        m->opt.integrator = mjINT_EULER;
         m->dof_frictionloss[m->jnt_dofadr[s->joint_id[NAO_R_HIP_YAW_PITCH]]] = 0.0;
     }
     if (p->sole == NAO_SOLE_WEBOTS) {
@@ -488,17 +497,35 @@ void nao_sim_command(nao_sim_t *s, const float joint_target_rad[NAO_JOINT_COUNT]
     }
 }
 
+/* The webots loop in mode 0 (linear): force kv (v* - qdot) with the armature h kv, which
+ * makes it kv (v* - qdot') at the end-of-step velocity (semi-implicit Euler); in mode +-1
+ * (saturated): force +-maxTorque and no added armature. */
+static void wb_set_mode(nao_sim_t *s, int j, int mode)
+{
+    int a = s->actuator_id[j], dof = s->m->jnt_dofadr[s->joint_id[j]];
+    s->servo_mode[j] = mode;
+    s->m->dof_armature[dof] = s->servo_armature[j] + (mode ? 0.0 : s->m->opt.timestep * s->servo_kv[j]);
+    s->d->ctrl[a] = mode ? mode * s->servo_tau[j] : s->servo_kv[j] * (s->servo_vstar[j] - s->d->qvel[dof]);
+}
+
 void nao_sim_servo_update(nao_sim_t *s)
 {
     if (s->plant.servo == NAO_SERVO_WEBOTS) {
-        /* Webots position control: target velocity = P (target - q), within +-maxVelocity. */
+        /* Webots position control: target velocity v* = P (target - q) within
+         * +-maxVelocity, tracked by tau = clamp(kv (v* - qdot'), +-maxTorque) at the
+         * end-of-step velocity qdot'. The loop mode is chosen at the current velocity. */
+        const mjModel *m = s->m;
         for (int j = 0; j < NAO_JOINT_COUNT; j++) {
             int a = s->actuator_id[j];
             if (a < 0) continue;
-            double q = s->d->qpos[s->m->jnt_qposadr[s->joint_id[j]]];
+            int dof = m->jnt_dofadr[s->joint_id[j]];
+            double q = s->d->qpos[m->jnt_qposadr[s->joint_id[j]]];
+            double vmax = s->servo_vmax[j];
             double v = s->servo_p[j] * (s->d->userdata[a] - q);
-            double vmax = s->m->actuator_ctrlrange[2 * a + 1]; /* +-maxVelocity */
-            s->d->ctrl[a] = v < -vmax ? -vmax : (v > vmax ? vmax : v);
+            v = v < -vmax ? -vmax : (v > vmax ? vmax : v);
+            double f = s->servo_kv[j] * (v - s->d->qvel[dof]);
+            s->servo_vstar[j] = v;
+            wb_set_mode(s, j, f > s->servo_tau[j] ? 1 : (f < -s->servo_tau[j] ? -1 : 0));
         }
         return;
     }
@@ -516,12 +543,49 @@ void nao_sim_servo_update(nao_sim_t *s)
     }
 }
 
+void nao_sim_step(nao_sim_t *s)
+{
+    nao_sim_servo_update(s);
+    if (s->plant.servo != NAO_SERVO_WEBOTS) {
+        mj_step(s->m, s->d);
+        return;
+    }
+    mjModel *m = s->m;
+    mjData *d = s->d;
+    /* The state mj_step reads (ctrl, userdata, mocap and applied forces are not changed). */
+    mju_copy(s->wb_qpos, d->qpos, m->nq);
+    mju_copy(s->wb_qvel, d->qvel, m->nv);
+    mju_copy(s->wb_warm, d->qacc_warmstart, m->nv);
+    double time_s = d->time;
+    mj_step(m, d);
+    /* Redo the step once if a loop's mode disagrees with its end-of-step velocity: a linear
+     * loop that needed more than maxTorque, or a saturated one that reached its target. */
+    int redo = 0;
+    int mode[NAO_JOINT_COUNT];
+    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
+        mode[j] = s->servo_mode[j];
+        if (s->actuator_id[j] < 0) continue;
+        double f = s->servo_kv[j] * (s->servo_vstar[j] - d->qvel[m->jnt_dofadr[s->joint_id[j]]]);
+        double tau = s->servo_tau[j];
+        int want = mode[j] == 0 ? (f > tau ? 1 : (f < -tau ? -1 : 0)) : (mode[j] * f > tau ? mode[j] : 0);
+        if (want != mode[j]) {
+            mode[j] = want;
+            redo = 1;
+        }
+    }
+    if (!redo) return;
+    mju_copy(d->qpos, s->wb_qpos, m->nq);
+    mju_copy(d->qvel, s->wb_qvel, m->nv);
+    mju_copy(d->qacc_warmstart, s->wb_warm, m->nv);
+    d->time = time_s;
+    for (int j = 0; j < NAO_JOINT_COUNT; j++)
+        if (s->actuator_id[j] >= 0) wb_set_mode(s, j, mode[j]);
+    mj_step(m, d);
+}
+
 void nao_sim_step_tick(nao_sim_t *s)
 {
-    for (int i = 0; i < s->steps_per_tick; i++) {
-        nao_sim_servo_update(s);
-        mj_step(s->m, s->d);
-    }
+    for (int i = 0; i < s->steps_per_tick; i++) nao_sim_step(s);
     /* Recompute positions, contacts, contact forces and sensors for the new state, so
      * that everything nao_sim_sense and friends read belongs to the same instant. */
     mj_forward(s->m, s->d);

@@ -17,6 +17,10 @@
 
 #include "nao_plant.h"
 
+/* Sizes of the NAO scene (nao_sim_open checks them). */
+#define NAO_SIM_MAX_NQ 40
+#define NAO_SIM_MAX_NV 40
+
 typedef struct {
     mjModel *m;
     mjData *d;
@@ -32,8 +36,15 @@ typedef struct {
     int floor_geom;                       /* geom id of "floor"                         */
     nao_plant_t plant;                    /* the plant in force (nao_sim_set_plant)     */
     int plant_set;                        /* nao_sim_set_plant was called               */
-    double servo_p[NAO_JOINT_COUNT];      /* webots law: P per actuator, 1/s (maxVelocity
-                                             is the actuator's ctrlrange)               */
+    /* The webots law's numbers per joint (nao_sim_servo_update; docs/model.md "Plants"). */
+    double servo_p[NAO_JOINT_COUNT];      /* P, 1/s                                      */
+    double servo_vmax[NAO_JOINT_COUNT];   /* maxVelocity, rad/s                          */
+    double servo_kv[NAO_JOINT_COUNT];     /* velocity-loop gain kv, N m s/rad            */
+    double servo_tau[NAO_JOINT_COUNT];    /* maxTorque, N m                              */
+    double servo_vstar[NAO_JOINT_COUNT];  /* this step's target velocity v*, rad/s        */
+    int servo_mode[NAO_JOINT_COUNT];      /* this step's loop: 0 linear, +-1 at +-maxTorque */
+    double servo_armature[NAO_JOINT_COUNT]; /* the XML's armature, kg m^2                */
+    double wb_qpos[NAO_SIM_MAX_NQ], wb_qvel[NAO_SIM_MAX_NV], wb_warm[NAO_SIM_MAX_NV]; /* redo */
 } nao_sim_t;
 
 /* Load the scene XML; the plant is the XML's (motor servo, NAO sole, 2 ms) until
@@ -107,6 +118,11 @@ int nao_sim_fsr_weights(const double quad_xy[NAO_FSR_PER_FOOT][2], const double 
  * nao_sim_servo_update sets d->ctrl = target clamped to q +- stall_torque / kp (PWM duty
  * saturation). Write targets with nao_sim_command, not into d->ctrl. */
 void nao_sim_servo_update(nao_sim_t *s);
+
+/* One physics step of the plant: nao_sim_servo_update, mj_step and, on the webots law, the
+ * step redone once with the loop modes its end-of-step velocities call for (docs/model.md
+ * "Webots' law in MuJoCo"). nao_sim_step_tick is steps_per_tick of these. */
+void nao_sim_step(nao_sim_t *s);
 
 /* World position of FSR site i ("LFsrFL" ...). */
 void nao_sim_fsr_site_world(const nao_sim_t *s, nao_fsr_t i, double p_world[3]);

@@ -145,6 +145,13 @@ else
 	@echo "sil: runs in $(SIL_DIR)/; no report fragment (sil/report/report.mk) yet"
 endif
 
+# ---- make step-check: each plant's physics step against an 8x finer one (docs/model.md) ---------
+# Every scenario of make sil twice (own step, reference), tolerances in the tool; writes
+# build/step_check/step_check.md. Exit 1 if a scenario is out of tolerance.
+.PHONY: step-check
+step-check: deps $(SIL_BINS) ## physics step vs an 8x finer reference on every scenario (docs/model.md "Physics step")
+	$(Q)$(SIL_RUN_ENV) $(PYTHON) sil/tools/step_check.py --out $(BUILD)/step_check
+
 # ---- make plant-map: the baseline map (docs/calibration.md) -----------------------------------
 # Both paper baselines (no CPG) on every plant of the grid, over every local core; writes
 # build/plant_map/ (results.csv, results.json, plant_map.png) and docs/figures/plant_map.png.

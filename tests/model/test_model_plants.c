@@ -66,13 +66,12 @@ static double head_step_speed(double step_rad, double *p_per_s, double *vmax)
     nao_sim_command(&s, target);
     int dof = s.m->jnt_dofadr[s.joint_id[NAO_HEAD_YAW]];
     double peak = 0.0;
-    for (int i = 0; i < 200; i++) { /* physics steps, 0.1 s at the webots step */
-        nao_sim_servo_update(&s);
-        mj_step(s.m, s.d);
+    for (int i = 0; i < (int)lround(0.1 / s.m->opt.timestep); i++) { /* physics steps, 0.1 s */
+        nao_sim_step(&s);
         peak = fmax(peak, fabs(s.d->qvel[dof]));
     }
     *p_per_s = s.servo_p[NAO_HEAD_YAW];
-    *vmax = s.m->actuator_ctrlrange[2 * s.actuator_id[NAO_HEAD_YAW] + 1];
+    *vmax = s.servo_vmax[NAO_HEAD_YAW];
     nao_sim_close(&s);
     return peak;
 }
@@ -88,11 +87,9 @@ int main(void)
     printf("webots law, HeadYaw: step 0.05 rad -> peak %.3f rad/s (P x error = %.3f); step 1.5 rad -> "
            "%.3f rad/s (maxVelocity %.3f)\n", v_small, pgain * 0.05, v_large, vmax);
     CHECK(fabs(v_small - pgain * 0.05) < 0.1 * pgain * 0.05, "small step speed %.3f", v_small);
-    /* A large step saturates the torque before the speed: MuJoCo 2.2's implicit integrator
-     * keeps the velocity loop's derivative -kv while the force is clamped, so a
-     * torque-saturated joint accelerates slower than maxTorque allows (docs/model.md
-     * "Plants", limitations). The speed limit itself must hold. */
-    CHECK(v_large <= 1.02 * vmax && v_large > 2.0 * v_small, "large step speed %.3f", v_large);
+    /* A large step saturates the torque, then the speed: the joint reaches maxVelocity and
+     * holds it (within 2 %). */
+    CHECK(fabs(v_large - vmax) < 0.02 * vmax, "large step speed %.3f (maxVelocity %.3f)", v_large, vmax);
 
     /* refused plants name their field */
     {
