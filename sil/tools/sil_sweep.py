@@ -2,18 +2,21 @@
 """sil-sweep: push-recovery maps and robustness sweeps over many SIL runs (docs/sil.md "Sweeps").
 
 usage: sil/tools/sil_sweep.py SWEEP.sweep [--out DIR] [--jobs N | --scheduler tcp://HOST:PORT]
-                              [--keep-runs] [--retries N] [--no-progress]
+                              [--set SECTION.KEY=VALUE ...] [--keep-runs] [--retries N]
+                              [--no-progress]
 
 A sweep file (INI, `;` or `#` comments) names a base scenario and axes over any `section.key`
 that `sil-run --set` accepts; every point runs with and without the CPG unless
-`[sweep] controllers` says otherwise. With a `[threshold]` section the sweep finds, per point,
+`[sweep] controllers` says otherwise; a `[cases]` section lists points one per line
+(`NAME = key = value, key = value`) instead of, or combined with, the axes. With a `[threshold]` section the sweep finds, per point,
 the largest push force each controller survives by bisection to the stated resolution.
 
 Outputs in DIR (default build/sweep/<name>): results.csv and results.json (one row per run),
 thresholds.csv (threshold sweeps), summary.md, figures (polar push-recovery map; outcome and
 backward-swing-difference heat maps), runs/<key>.json (one finished run each: the cache that
 makes a rerun skip what is done). Each run is keyed by the hash of its full resolved scenario
-(`sil-sim --check`) and the build (both nodes and the model files). Runs go to a local thread
+(`sil-sim --check`, run --jobs at a time for the starting runs and by the worker for
+the bisection's further runs) and the build (both nodes and the model files). Runs go to a local thread
 pool (one sil-run each, each in its own network namespace) over every core by default, or to
 a Dask distributed cluster with --scheduler. Exit status: 0 done; 1 a run failed (the others
 are kept); 2 bad input (the message names FILE:LINE), nothing run.
@@ -38,11 +41,14 @@ import sweep_run  # noqa: E402  (what a worker runs)
 
 PROG = "sil-sweep"
 CONTROLLERS = {"both": ("nocpg", "cpg"), "cpg": ("cpg",), "nocpg": ("nocpg",)}
-PSEUDO = ("scenario", "push.direction_deg", "push.magnitude_n")
+PSEUDO = ("scenario", "push.direction_deg", "push.magnitude_n", "case")
 
 
 class SweepError(Exception):
     pass
+
+
+_CASE_KEYS = {}   # [cases] name -> its keys (a point's label names the case, not its values)
 
 
 # ------------------------------------------------------------------------ the sweep file
@@ -94,11 +100,25 @@ class Sweep:
         self.sets = []          # (key, value, line)
         self.axes = []          # (key, [values], line)
         self.threshold = None   # {"low_n", "high_n", "resolution_n", "line"}
+        self.cases = []         # (name, {key: value}, line): [cases], one point each
         self.lines = {}         # key -> line, for sil-sim's messages
         self._read()
 
     def where(self, line):
-        return "%s:%d" % (self.path, line)
+        return "%s:%d" % (self.path, line) if line else "%s: --set" % self.path
+
+    def add_set(self, text):
+        """--set section.key=value from the command line: one more [set] key."""
+        key, eq, val = (x.strip() for x in text.partition("="))
+        if not eq or not val or not re.fullmatch(r"[a-z_]+(\.[A-Za-z0-9_.-]+)+", key):
+            raise SweepError("%s: --set %s: expected section.key=value" % (PROG, text))
+        if key == "cpg.enabled":
+            raise SweepError("%s: --set %s: cpg.enabled is set by [sweep] controllers" % (PROG, text))
+        clash = self.lines.get(key) or next((ln for _, ov, ln in self.cases if key in ov), None)
+        if clash:
+            raise SweepError("%s: --set %s: line %d sets %s already" % (self.path, text, clash, key))
+        self.lines[key] = 0
+        self.sets.append((key, val, 0))
 
     def _read(self):
         try:
@@ -116,9 +136,9 @@ class Sweep:
             m = re.fullmatch(r"\[([a-z_]+)\]", line)
             if m:
                 section = m.group(1)
-                if section not in ("sweep", "set", "axes", "threshold"):
+                if section not in ("sweep", "set", "axes", "threshold", "cases"):
                     raise SweepError("%s: unknown section [%s] (known: [sweep], [set], [axes], "
-                                     "[threshold])" % (w, section))
+                                     "[cases], [threshold])" % (w, section))
                 if section in sections:
                     raise SweepError("%s: duplicate section [%s] (first at line %d)" % (
                         w, section, sections[section]))
@@ -136,7 +156,9 @@ class Sweep:
             seen[section, key] = ln
             if not val:
                 raise SweepError("%s: %s has no value" % (w, key))
-            if section == "sweep":
+            if section == "cases":
+                self._case(key, val, ln)
+            elif section == "sweep":
                 if key == "name":
                     if not re.fullmatch(r"[A-Za-z0-9_.-]+", val):
                         raise SweepError("%s: name may hold letters, digits, '_', '-', '.'" % w)
@@ -177,18 +199,32 @@ class Sweep:
                 thr[key] = (_num(val, w), ln)
         keys = [k for k, _, _ in self.axes] + [k for k, _, _ in self.sets]
         has_scen_axis = "scenario" in keys
+        for name, ov, ln in self.cases:
+            for k in ov:
+                if k in self.lines:
+                    raise SweepError("%s: case %s sets %s, which line %d sets for every run"
+                                     % (self.where(ln), name, k, self.lines[k]))
+            if self.scenario is None and not has_scen_axis and "scenario" not in ov:
+                raise SweepError("%s: case %s has no scenario (and there is no [sweep] scenario)"
+                                 % (self.where(ln), name))
+        ckeys = [k for _, ov, _ in self.cases for k in ov]
+        keys += ckeys
+        if self.cases and "scenario" in ckeys:
+            has_scen_axis = True
+        if "cases" in sections and not self.cases:
+            raise SweepError("%s: [cases] has no case" % self.where(sections["cases"]))
         if self.scenario is None and not has_scen_axis:
             raise SweepError("%s: no base scenario: give [sweep] scenario or a scenario axis" % (
                 self.where(sections.get("sweep", max(1, len(text.splitlines()))))))
-        if self.scenario is not None and has_scen_axis:
+        if self.scenario is not None and "scenario" in self.lines:
             raise SweepError("%s: scenario is both [sweep] scenario and an axis (line %d)" % (
                 self.where(self.lines["scenario"]), self.scenario[1]))
         if "push.force_n" in keys and ("push.direction_deg" in keys or "push.magnitude_n" in keys):
             raise SweepError("%s: push.force_n and push.direction_deg/magnitude_n exclude each other"
-                             % self.where(self.lines["push.force_n"]))
+                             % self.where(self._line_of("push.force_n")))
         if "push.magnitude_n" in keys and "push.direction_deg" not in keys:
             raise SweepError("%s: push.magnitude_n needs push.direction_deg"
-                             % self.where(self.lines["push.magnitude_n"]))
+                             % self.where(self._line_of("push.magnitude_n")))
         if "threshold" in sections:
             w = self.where(thr["line"])
             for k in ("low_n", "high_n", "resolution_n"):
@@ -207,6 +243,41 @@ class Sweep:
             n = int(math.ceil((hi - lo) / res - 1e-9))
             self.threshold = {"low_n": lo, "high_n": hi, "resolution_n": res, "steps": n}
 
+    def _line_of(self, key):
+        if key in self.lines:
+            return self.lines[key]
+        return next(ln for _, ov, ln in self.cases if key in ov)
+
+    def _case(self, name, text, ln):
+        """`NAME = key = value, key = value, ...`: one point with these values (a vector value
+        is three numbers with spaces, as in [axes]); the cases are combined with the axes."""
+        w = self.where(ln)
+        if not re.fullmatch(r"[A-Za-z0-9_.+-]+", name):
+            raise SweepError("%s: case name may hold letters, digits, '_', '.', '+', '-'" % w)
+        ov = {}
+        for item in (x.strip() for x in text.split(",")):
+            if "=" not in item:
+                raise SweepError("%s: case %s: expected key = value, got '%s'" % (w, name, item))
+            k, _, v = (x.strip() for x in item.partition("="))
+            if not re.fullmatch(r"[a-z_]+(\.[A-Za-z0-9_.-]+)+|scenario", k):
+                raise SweepError("%s: case %s: '%s' is not section.key" % (w, name, k))
+            if k == "cpg.enabled":
+                raise SweepError("%s: cpg.enabled is set by [sweep] controllers" % w)
+            if not v:
+                raise SweepError("%s: case %s: %s has no value" % (w, name, k))
+            if k in ov:
+                raise SweepError("%s: case %s gives %s twice" % (w, name, k))
+            if k == "scenario":
+                v = self._scenario_path(v, w)
+            elif k in ("push.direction_deg", "push.magnitude_n"):
+                _num(v, w)
+            ov[k] = v
+        self.cases.append((name, ov, ln))
+        _CASE_KEYS[name] = tuple(ov)
+
+    def case_line(self, name):
+        return next(ln for n, _, ln in self.cases if n == name)
+
     def _scenario_path(self, val, where):
         for base in (os.path.dirname(os.path.abspath(self.path)), ROOT):
             p = os.path.normpath(os.path.join(base, val))
@@ -218,8 +289,9 @@ class Sweep:
         raise SweepError("%s: no scenario %s" % (where, val))
 
     def points(self):
-        """Every combination of the axes (the first axis varies slowest): [{key: value}]."""
-        pts = [{}]
+        """Every combination of the cases and the axes (the cases vary slowest, then the first
+        axis): [{key: value}] ("case": the case's name)."""
+        pts = [dict(ov, case=name) for name, ov, _ in self.cases] or [{}]
         for key, vals, _ in self.axes:
             pts = [dict(p, **{key: v}) for p in pts for v in vals]
         return pts
@@ -233,35 +305,54 @@ class Resolver:
     def __init__(self, sweep, build):
         self.sweep, self.build = sweep, build
         self.cache = {}
+        self.texts = {}
 
-    def _check(self, scen, sets):
-        cmd = [os.path.join(sweep_run.bin_dir(), "sil-sim"), os.path.join(ROOT, scen),
-               "--check", "--scene", sweep_run.scene()]
-        for s in sets:
-            cmd += ["--set", s]
-        p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                           universal_newlines=True)
-        if p.returncode != 0:
-            msg = p.stderr.strip().splitlines()[-1:] or ["exit %d" % p.returncode]
-            line = self._blame(msg[0])
+    def _check(self, scen, sets, point=None):
+        ok, out = sweep_run.check(scen, sets)
+        if not ok:
+            line = self._blame(out, point)
             raise SweepError("%s: %s (sil-sim --check %s %s)" % (
-                self.sweep.where(line), msg[0], scen, " ".join("--set " + s for s in sets)))
-        return json.loads(p.stdout)
+                self.sweep.where(line), out, scen, " ".join("--set " + s for s in sets)))
+        return out
 
-    def _blame(self, msg):
+    def _blame(self, msg, point=None):
         """The sweep file's line that the sil-sim message is about."""
+        case = (point or {}).get("case")
+        if case is not None:
+            ov = dict(next(o for n, o, _ in self.sweep.cases if n == case))
+            for key in sorted(ov, key=lambda k: -len(k)):
+                if key in msg:
+                    return self.sweep.case_line(case)
         for key, line in sorted(self.sweep.lines.items(), key=lambda kv: -len(kv[0])):
             if key in msg:
                 return line
         if "push.force_n" in msg and "push.direction_deg" in self.sweep.lines:
             return self.sweep.lines["push.direction_deg"]
+        if case is not None:
+            return self.sweep.case_line(case)
         return (self.sweep.scenario or (None, 1))[1]
 
-    def base_push(self, scen, sets):
+    def prekey(self, scen, sets):
+        """The run's arguments (the scenario file's bytes and the --set list) and the build:
+        what decides its resolved scenario, known without running sil-sim --check."""
+        if scen not in self.texts:
+            with open(os.path.join(ROOT, scen), "rb") as f:
+                self.texts[scen] = hashlib.sha256(f.read()).hexdigest()
+        blob = json.dumps([scen, self.texts[scen], sets, self.build])
+        return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+    def resolve_all(self, items, jobs):
+        """resolve(*item) for every item, the sil-sim --check runs `jobs` at a time; the first
+        bad item (in the given order) raises its SweepError."""
+        with cf.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+            futs = [ex.submit(self.resolve, *it) for it in items]
+            return [f.result() for f in futs]
+
+    def base_push(self, scen, sets, point=None):
         """The base scenario's first push force (for a direction without a magnitude)."""
         k = ("base", scen, tuple(sets))
         if k not in self.cache:
-            self.cache[k] = self._check(scen, sets)
+            self.cache[k] = self._check(scen, sets, point)
         p = self.cache[k].get("push") or {}
         f = p.get("force_n")
         if not f:
@@ -269,7 +360,9 @@ class Resolver:
                 self.sweep.where(self.sweep.lines.get("push.direction_deg", 1)), scen))
         return f
 
-    def resolve(self, point, ctl, magnitude=None):
+    def resolve(self, point, ctl, magnitude=None, check=True):
+        """The job of a run. check=False: if this run was not resolved before, the job has no
+        key yet (key None, prekey set) and the worker runs sil-sim --check itself."""
         sw = self.sweep
         scen = point.get("scenario") or sw.scenario[0]
         vals = dict((k, v) for k, v, _ in sw.sets)
@@ -281,7 +374,7 @@ class Resolver:
         row = {}
         if "push.direction_deg" in vals:
             fixed = [s for s in sets if not s.startswith("push.force_n=")]
-            base = self.base_push(scen, fixed)
+            base = self.base_push(scen, fixed, point)
             a = math.radians(float(vals["push.direction_deg"]))
             if magnitude is None:
                 magnitude = float(vals["push.magnitude_n"]) if "push.magnitude_n" in vals else \
@@ -291,13 +384,14 @@ class Resolver:
             sets.append("push.force_n=%s %s %s" % (_fmt(fx), _fmt(fy), _fmt(float(base[2]))))
             row["push.magnitude_n"] = _fmt(float(magnitude))
         k = (scen, tuple(sets))
+        job = {"scenario": scen, "sets": sets, "row": row, "prekey": self.prekey(scen, sets)}
         if k not in self.cache:
-            self.cache[k] = self._check(scen, sets)
+            if not check:
+                return dict(job, key=None, resolved=None)
+            self.cache[k] = self._check(scen, sets, point)
         resolved = dict(self.cache[k])
         resolved.pop("file", None)   # where the file lies is not what ran
-        blob = json.dumps(resolved, sort_keys=True, separators=(",", ":")) + "\n" + self.build
-        key = hashlib.sha256(blob.encode()).hexdigest()[:20]
-        return {"key": key, "scenario": scen, "sets": sets, "resolved": resolved, "row": row}
+        return dict(job, key=sweep_run.run_key(resolved, self.build), resolved=resolved)
 
 
 def survives(resolved, m):
@@ -316,7 +410,8 @@ class Runner:
         self.out, self.keep, self.build, self.retries = out, keep_runs, build, retries
         self.tries = {}
         self.cache_dir = os.path.join(out, "runs")
-        os.makedirs(self.cache_dir, exist_ok=True)
+        self.index_dir = os.path.join(self.cache_dir, "by_args")
+        os.makedirs(self.index_dir, exist_ok=True)
         self.dask = None
         if scheduler:
             import distributed
@@ -341,20 +436,31 @@ class Runner:
         return None
 
     def submit(self, job, tag):
-        """Returns the cached answer at once, or None after submitting (collect() gives it)."""
-        c = self.cached_result(job["key"])
+        """Returns the cached answer at once, or None after submitting (collect() gives it).
+        A job without a key (not resolved yet) is looked up by its arguments (runs/by_args/:
+        prekey -> key, written when such a run ends); if unknown, the worker resolves it."""
+        if job["key"] is None:
+            p = os.path.join(self.index_dir, job["prekey"])
+            if os.path.exists(p):
+                with open(p) as f:
+                    key = f.read().strip()
+                c = self.cached_result(key)
+                if c is not None:
+                    job["key"], job["resolved"] = key, c["scenario"]
+        c = self.cached_result(job["key"]) if job["key"] else None
         if c is not None:
             self.cached += 1
             if self.bar:
                 self.bar.update(1)
             return c
+        keep = os.path.join(self.out, "run_dirs") if self.keep else None
         spec = {"key": job["key"], "scenario": job["scenario"], "sets": job["sets"],
-                "keep_dir": os.path.join(self.out, "run_dirs", job["key"]) if self.keep else None}
+                "check": job["key"] is None, "keep_root": keep}
         self._submit(spec, job, tag)
         return None
 
     def _submit(self, spec, job, tag):
-        self.tries[job["key"]] = self.tries.get(job["key"], 0) + 1
+        self.tries[job["prekey"]] = self.tries.get(job["prekey"], 0) + 1
         if self.dask:
             fut = self.client.submit(sweep_run.run_job, spec, pure=False)
         else:
@@ -377,12 +483,25 @@ class Runner:
             except Exception as e:
                 ans = {"key": job["key"], "ok": False, "error": "%s: %s" % (type(e).__name__, e),
                        "build": None, "metrics": None}
-            if not ans["ok"] and self.tries[job["key"]] <= self.retries:
+            if job["key"] is None and ans.get("resolved") is not None:
+                if ans.get("build") == self.build:
+                    job["key"], job["resolved"] = ans["key"], ans["resolved"]
+                    p = os.path.join(self.index_dir, job["prekey"])
+                    with open(p + ".tmp", "w") as f:
+                        f.write(ans["key"] + "\n")
+                    os.replace(p + ".tmp", p)
+                elif ans["ok"]:
+                    ans = dict(ans, ok=False, error="the worker's build %s is not this one %s"
+                               % (ans["build"], self.build))
+            if not ans["ok"] and self.tries[job["prekey"]] <= self.retries:
                 # a bench failure (sil-run exit 1: a lockstep timeout on an overloaded
                 # machine, a lost worker) is not a result: run it again
-                sys.stderr.write("%s: run %s failed (%s); running it again\n" % (PROG, job["key"], ans["error"]))
+                sys.stderr.write("%s: run %s failed (%s); running it again\n" % (
+                    PROG, job["key"] or job["prekey"], ans["error"]))
                 self._submit(spec, job, tag)
                 continue
+            if job["key"] is None:   # its check failed in the worker: a failed run
+                job["key"], job["resolved"] = "unresolved-" + job["prekey"], {}
             if ans["ok"]:
                 if ans["build"] != self.build:
                     ans = dict(ans, ok=False, error="the worker's build %s is not this one %s"
@@ -443,7 +562,7 @@ def run_threshold(sweep, res, runner, points):
     rows, failed, ready = [], [], []
 
     def launch(i, c, idx):
-        job = res.resolve(points[i], c, force(idx))
+        job = res.resolve(points[i], c, force(idx), check=False)   # the worker checks it
         ans = runner.submit(job, (i, c, idx))
         if ans is not None:
             ready.append((job, (i, c, idx), ans))
@@ -537,7 +656,10 @@ def atomic_write(path, text):
 
 
 def table_rows(sweep, points, rows):
-    axes = [k for k, _, _ in sweep.axes]
+    ckeys = []
+    for name, ov, _ in sweep.cases:
+        ckeys += [k for k in ov if k not in ckeys]
+    axes = (["case"] if sweep.cases else []) + ckeys + [k for k, _, _ in sweep.axes]
     extra = ["push.magnitude_n"] if "push.direction_deg" in axes + [k for k, _, _ in sweep.sets] \
         and "push.magnitude_n" not in axes else []
     out = []
@@ -546,7 +668,7 @@ def table_rows(sweep, points, rows):
                                                        float(r[2]["row"].get("push.magnitude_n", 0)))):
         r = {"point": i, "controller": c}
         for k in axes:
-            r[k] = points[i][k]
+            r[k] = points[i].get(k, "")
         for k in extra:
             r[k] = job["row"].get(k, "")
         rs = job["resolved"]
@@ -572,6 +694,7 @@ def write_tables(out, sweep, points, trows, thr, build):
     doc = {"sweep": sweep.name, "file": os.path.relpath(os.path.abspath(sweep.path), ROOT),
            "build": build, "controllers": list(sweep.controllers),
            "axes": {k: v for k, v, _ in sweep.axes}, "set": {k: v for k, v, _ in sweep.sets},
+           "cases": {n: ov for n, ov, _ in sweep.cases},
            "threshold": sweep.threshold, "runs": trows}
     if thr is not None:
         doc["thresholds"] = threshold_rows(sweep, points, thr)
@@ -594,6 +717,9 @@ def threshold_rows(sweep, points, thr):
 
 
 def _label(pt, skip=()):
+    if "case" in pt:
+        rest = dict((k, v) for k, v in pt.items() if k != "case" and k not in _CASE_KEYS.get(pt["case"], ()))
+        return pt["case"] + (" (%s)" % _label(rest, skip) if rest else "")
     return ", ".join("%s=%s" % (k if k != "scenario" else "scenario",
                                 os.path.basename(v)[:-4] if k == "scenario" else v)
                      for k, v in pt.items() if k not in skip) or "base"
@@ -608,6 +734,8 @@ def summary(out, sweep, points, trows, thr, failed, build):
         L.append("Base scenario `%s`." % sweep.scenario[0])
     for k, v, _ in sweep.sets:
         L.append("- set `%s = %s`" % (k, v))
+    if sweep.cases:
+        L.append("- %d cases (`[cases]`), each a point" % len(sweep.cases))
     for k, v, _ in sweep.axes:
         L.append("- axis `%s`: %s" % (k, ", ".join(v) if len(v) <= 12 else "%s .. %s (%d values)" % (v[0], v[-1], len(v))))
     L += ["", "%d runs in results.csv, %d failed runs." % (len(trows), len(failed)), ""]
@@ -790,12 +918,16 @@ def main(argv=None):
     ap.add_argument("--keep-runs", action="store_true", help="keep every run folder in DIR/run_dirs/")
     ap.add_argument("--retries", type=int, default=1,
                     help="run a failed run (bench failure, not a fall) again up to N times (default 1)")
+    ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="one more [set] key for every run (e.g. model.profile=motor)")
     ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     if a.jobs < 1:
         ap.error("--jobs must be >= 1")
     try:
         sweep = Sweep(a.sweep)
+        for st in a.set:
+            sweep.add_set(st)
         out = a.out or os.path.join(ROOT, "build", "sweep", sweep.name)
         for f in ("sil-sim", "sil-ctl"):
             if not os.access(os.path.join(sweep_run.bin_dir(), f), os.X_OK):
@@ -803,15 +935,18 @@ def main(argv=None):
         build = sweep_run.build_id()
         res = Resolver(sweep, build)
         points = sweep.points()
-        # Resolve every starting run first: a bad value stops the sweep before anything runs.
+        # Resolve every starting run first (sil-sim --check, --jobs at a time): a bad value
+        # stops the sweep before anything runs. Bisection runs are resolved by their worker.
+        first = []
         for pt in points:
             for c in sweep.controllers:
                 if sweep.threshold:
                     if sweep.threshold["low_n"] > 0:
-                        res.resolve(pt, c, sweep.threshold["low_n"])
-                    res.resolve(pt, c, sweep.threshold["high_n"])
+                        first.append((pt, c, sweep.threshold["low_n"]))
+                    first.append((pt, c, sweep.threshold["high_n"]))
                 else:
-                    res.resolve(pt, c)
+                    first.append((pt, c))
+        res.resolve_all(first, a.jobs if not a.scheduler else (os.cpu_count() or 1))
         os.makedirs(out, exist_ok=True)
         if sweep.threshold:
             per = (1 if sweep.threshold["low_n"] == 0 else 2) + math.ceil(math.log2(max(1, sweep.threshold["steps"])))

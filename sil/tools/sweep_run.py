@@ -6,15 +6,18 @@ checkout where `make` has built the SIL binaries; docs/sil.md "Sweeps"). Everyth
 needs is found from this file's own location (or SIL_BIN_DIR / SIL_SCENE), so a worker runs
 its own build, never the coordinator's paths. A job is plain data:
 
-    {"key": hash, "scenario": path relative to the repository, "sets": [section.key=value],
-     "keep_dir": folder to keep the run folder in, or None}
+    {"key": hash or None, "scenario": path relative to the repository,
+     "sets": [section.key=value], "check": resolve it first (sil-sim --check),
+     "keep_root": folder to keep the run folder in (as KEY/), or None}
 
-and so is its answer: {"key", "ok", "error", "build", "metrics"} (metrics: the numbers the
-sweep tabulates, from sil/report/metrics.py). The run folder itself is made in a temporary
+and so is its answer: {"key", "ok", "error", "build", "metrics", "resolved"} (metrics: the
+numbers the sweep tabulates, from sil/report/metrics.py; with "check", the key and the
+resolved scenario found here, so that the check does not wait in the coordinator). The run folder itself is made in a temporary
 folder under the worker's build/ and removed unless keep_dir is given.
 """
 
 import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -56,15 +59,45 @@ def build_id():
 _BUILD = None
 
 
+def check(scenario, sets):
+    """sil-sim --check: (True, the resolved scenario without its file path) or (False, the
+    last line of its message)."""
+    cmd = [os.path.join(bin_dir(), "sil-sim"), os.path.join(ROOT, scenario), "--check",
+           "--scene", scene()]
+    for s in sets:
+        cmd += ["--set", s]
+    p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       universal_newlines=True)
+    if p.returncode != 0:
+        return False, (p.stderr.strip().splitlines()[-1:] or ["exit %d" % p.returncode])[0]
+    return True, json.loads(p.stdout)
+
+
+def run_key(resolved, build):
+    """A run's key: its resolved scenario (no file path) and the build."""
+    r = dict(resolved)
+    r.pop("file", None)   # where the file lies is not what ran
+    blob = json.dumps(r, sort_keys=True, separators=(",", ":")) + "\n" + build
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
 def run_job(job):
     global _BUILD
     import metrics  # sil/report/metrics.py (numpy); imported here so that the module loads fast
     if _BUILD is None:
         _BUILD = build_id()
-    ans = {"key": job["key"], "ok": False, "error": None, "build": _BUILD, "metrics": None}
+    ans = {"key": job["key"], "ok": False, "error": None, "build": _BUILD, "metrics": None,
+           "resolved": None}
+    if job.get("check"):
+        ok, res = check(job["scenario"], job["sets"])
+        if not ok:
+            ans["error"] = "sil-sim --check: %s" % res
+            return ans
+        res.pop("file", None)
+        ans["resolved"], ans["key"] = res, run_key(res, _BUILD)
     tmp_root = os.path.join(ROOT, "build", "sweep-tmp")
     os.makedirs(tmp_root, exist_ok=True)
-    work = tempfile.mkdtemp(prefix=job["key"] + "-", dir=tmp_root)
+    work = tempfile.mkdtemp(prefix=ans["key"] + "-", dir=tmp_root)
     out = os.path.join(work, "run")
     cmd = [sys.executable, os.path.join(ROOT, "sil", "sil_run.py"),
            os.path.join(ROOT, job["scenario"]), "--out", out]
@@ -80,8 +113,8 @@ def run_job(job):
         m = metrics.compute_dir(out)
         ans["metrics"] = {k: m.get(k) for k in METRICS}
         ans["ok"] = True
-        if job.get("keep_dir"):
-            dst = job["keep_dir"]
+        if job.get("keep_root"):
+            dst = os.path.join(job["keep_root"], ans["key"])
             os.makedirs(os.path.dirname(dst), exist_ok=True)
             if os.path.isdir(dst):
                 shutil.rmtree(dst)

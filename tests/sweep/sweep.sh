@@ -2,7 +2,8 @@
 # sil-sweep (sil/tools/sil_sweep.py): a tiny threshold sweep (tests/sweep/tiny.sweep, motor
 # plant, 3.5 s runs) on the local pool with 1 and 2 workers and through a Dask cluster of one
 # scheduler and two workers on 127.0.0.1 (started and stopped here); results.csv must be the
-# same bytes each time, a rerun must run nothing, the thresholds must bracket, and bad sweep
+# same bytes each time, a rerun must run nothing, a [cases] sweep (tests/sweep/cases.sweep) must
+# tabulate its cases, the thresholds must bracket, and bad sweep
 # files must fail with FILE:LINE and exit 2.
 # Environment: PYTHON, SIL_BIN_DIR, SIL_SCENE, SWEEP_TEST_OUT (default build/tests/sweep).
 set -u
@@ -74,7 +75,22 @@ $SW tests/sweep/tiny.sweep --out "$OUT/dask" --scheduler "tcp://127.0.0.1:$PORT"
 grep -q "4 runs (4 run now" "$OUT/dask.log" || { cat "$OUT/dask.log"; fail "Dask run count"; }
 cmp "$OUT/pool2/results.csv" "$OUT/dask/results.csv" || fail "results.csv differs between the local pool and Dask"
 cmp "$OUT/pool2/thresholds.csv" "$OUT/dask/thresholds.csv" || fail "thresholds.csv differs"
-n=$(ls "$OUT/dask/runs" | wc -l); [ "$n" = 4 ] || fail "Dask cache holds $n runs, not 4"
+n=$(ls "$OUT/dask/runs"/*.json | wc -l); [ "$n" = 4 ] || fail "Dask cache holds $n runs, not 4"
+
+# [cases]: one point per case, each with and without the CPG, the verdict table per case
+$SW tests/sweep/cases.sweep --out "$OUT/cases" --jobs 2 > "$OUT/cases.log" 2>&1 || { cat "$OUT/cases.log"; fail "cases sweep"; }
+grep -q "4 runs (4 run now" "$OUT/cases.log" || { cat "$OUT/cases.log"; fail "cases run count"; }
+$PY - "$OUT/cases" <<'PYEOF' || fail "cases: results.csv or summary.md"
+import csv, sys
+d = sys.argv[1]
+runs = list(csv.DictReader(open(d + "/results.csv")))
+assert [(r["case"], r["controller"], r["force_n"]) for r in runs] == [
+    ("small", "nocpg", "4 0 0"), ("small", "cpg", "4 0 0"), ("short", "nocpg", "0 6 0"),
+    ("short", "cpg", "0 6 0")], runs
+assert runs[2]["push.duration_s"] == "0.1" and runs[0]["push.duration_s"] == "", runs
+s = open(d + "/summary.md").read()
+assert "| small | up | up |" in s and "| short | up | up |" in s and "2 points: 0 worse" in s, s
+PYEOF
 
 # bad sweep files: FILE:LINE, exit 2, nothing run
 bad() { # name, text, expected message part
@@ -90,4 +106,9 @@ bad bad_range '[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[axes]\npush
 bad no_scen '[sweep]\nscenario = nosuch.ini\n' '2: no scenario'
 bad bad_section '[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[axis]\n' '3: unknown section'
 bad thr_dir '[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[threshold]\nlow_n = 0\nhigh_n = 5\nresolution_n = 1\n' '3: a threshold sweep needs'
+C='[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[cases]\n'
+bad case_dup "${C}a = push.force_n = 1 0 0\nb = push.ramp_s = 0\na = push.force_n = 2 0 0\n" '6: duplicate key a (first at line 4)'
+bad case_syntax "${C}a = push.force_n = 1 0 0, push.ramp_s\n" "4: case a: expected key = value"
+bad case_value "${C}a = push.force_n = 1 0 0\nb = push.duration_s = -1\n" '5: '
+bad case_clash '[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[set]\npush.ramp_s = 0\n[cases]\na = push.ramp_s = 0.1\n' '6: case a sets push.ramp_s, which line 4'
 echo "sweep.sh: ok (pool and Dask give the same results.csv; rerun runs nothing; bad files name FILE:LINE)"
