@@ -18,6 +18,41 @@ static void where(const sil_scenario_t *sc, int line, char *buf, size_t len)
     else snprintf(buf, len, "%s:%d", sc->file, sc->n_lines > 0 ? sc->n_lines : 1);
 }
 
+/* [faults]: the FSR fault's keys go together. */
+static int faults_finish(const sil_scenario_t *sc, char *err, size_t errlen)
+{
+    char loc[SIL_TEXT_LEN + 16];
+    const sil_faults_t *f = &sc->faults;
+    uint32_t seen = sc->seen[SEC_FAULTS];
+    bool cell = (seen & (1u << FK_FSR_FOOT)) && (seen & (1u << FK_FSR_CELL));
+    where(sc, sc->section_line[SEC_FAULTS], loc, sizeof loc);
+    if (f->fsr != SIL_FSR_OK && !cell) {
+        snprintf(err, errlen, "%s: [faults] fsr_fault = %s needs fsr_foot (left, right) and fsr_cell "
+                 "(fl, fr, rl, rr)", loc, f->fsr == SIL_FSR_DEAD ? "dead" : "stuck");
+        return 2;
+    }
+    if (f->fsr == SIL_FSR_STUCK && !(seen & (1u << FK_FSR_STUCK))) {
+        snprintf(err, errlen, "%s: [faults] fsr_fault = stuck needs fsr_stuck_n (what the cell reads, N)",
+                 loc);
+        return 2;
+    }
+    if (f->fsr != SIL_FSR_STUCK && (seen & (1u << FK_FSR_STUCK))) {
+        snprintf(err, errlen, "%s: [faults] fsr_stuck_n is given but fsr_fault is not stuck", loc);
+        return 2;
+    }
+    return 0;
+}
+
+bool sil_faults_active(const sil_faults_t *f)
+{
+    bool bias = false;
+    for (int i = 0; i < 3; i++)
+        bias = bias || f->acc_bias_m_s2[i] != 0.0 || f->gyro_bias_rad_s[i] != 0.0 ||
+               (i < 2 && f->torso_angle_bias_rad[i] != 0.0);
+    return f->sensor_latency_ticks > 0 || f->command_loss_rate > 0.0 || f->fsr != SIL_FSR_OK ||
+           bias || f->mass_scale != 1.0 || f->floor_friction >= 0.0;
+}
+
 int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen)
 {
     char loc[SIL_TEXT_LEN + 16];
@@ -94,6 +129,7 @@ int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen)
             return 2;
         }
     }
+    if (faults_finish(sc, err, errlen) != 0) return 2;
     if (sc->support != SIL_SUPPORT_DOUBLE && sc->support_request_s >= sc->duration_s) {
         where(sc, sc->section_line[SEC_SUPPORT], loc, sizeof loc);
         snprintf(err, errlen, "%s: [support] request_s (%g s) is not before the end of the run (%g s)",
@@ -207,6 +243,42 @@ static void json_push(FILE *f, const sil_push_t *p)
     fputs("}", f);
 }
 
+static void json_faults(FILE *f, const sil_faults_t *x)
+{
+    static const char *const fsr[] = {"none", "dead", "stuck"};
+    static const char *const cells[] = {"fl", "fr", "rl", "rr"};
+    fprintf(f, ", \"faults\": {\"sensor_latency_ticks\": %d, \"command_loss_rate\": ",
+            x->sensor_latency_ticks);
+    sil_json_num(f, x->command_loss_rate);
+    fprintf(f, ", \"command_loss_seed\": %llu, \"fsr_fault\": \"%s\"",
+            (unsigned long long)x->command_loss_seed, fsr[x->fsr]);
+    if (x->fsr != SIL_FSR_OK) {
+        fprintf(f, ", \"fsr_foot\": \"%s\", \"fsr_cell\": \"%s\"",
+                x->fsr_foot == NAO_SIDE_LEFT ? "left" : "right", cells[x->fsr_cell & 3]);
+        if (x->fsr == SIL_FSR_STUCK) {
+            fputs(", \"fsr_stuck_n\": ", f);
+            sil_json_num(f, x->fsr_stuck_n);
+        }
+    }
+    fputs(", \"imu_acc_bias_m_s2\": ", f);
+    json_vec3(f, x->acc_bias_m_s2);
+    fputs(", \"imu_gyro_bias_rad_s\": ", f);
+    json_vec3(f, x->gyro_bias_rad_s);
+    fputs(", \"torso_angle_bias_rad\": [", f);
+    sil_json_num(f, x->torso_angle_bias_rad[0]);
+    fputs(", ", f);
+    sil_json_num(f, x->torso_angle_bias_rad[1]);
+    fputs("], \"mass_scale\": ", f);
+    sil_json_num(f, x->mass_scale);
+    fputs(", \"mass_body\": ", f);
+    if (x->mass_body[0]) sil_json_str(f, x->mass_body);
+    else fputs("null", f);
+    fputs(", \"floor_friction\": ", f);
+    if (x->floor_friction >= 0.0) sil_json_num(f, x->floor_friction);
+    else fputs("null", f);
+    fputs("}", f);
+}
+
 static void json_body(const sil_scenario_t *sc, FILE *f, bool with_file)
 {
     static const char *const nan_names[] = {"none", "joint", "fsr", "acc", "gyro", "torso_angle"};
@@ -275,7 +347,10 @@ static void json_body(const sil_scenario_t *sc, FILE *f, bool with_file)
     sil_json_num(f, sc->plant.torque_scale);
     fprintf(f, ", \"sole\": \"%s\", \"timestep_s\": ", nao_sole_name(sc->plant.sole));
     sil_json_num(f, sc->plant.timestep_s);
-    fputs("}}", f);
+    fputs("}", f);
+    /* only with a fault: the echo (and run id) of a run without faults is unchanged */
+    if (sil_faults_active(&sc->faults)) json_faults(f, &sc->faults);
+    fputs("}", f);
 }
 
 void sil_scenario_json(const sil_scenario_t *sc, FILE *f)

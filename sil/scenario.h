@@ -24,6 +24,29 @@ typedef enum {
     SIL_NAN_NONE = 0, SIL_NAN_JOINT, SIL_NAN_FSR, SIL_NAN_ACC, SIL_NAN_GYRO, SIL_NAN_ANGLE
 } sil_nan_field_t;
 
+#define SIL_MAX_LATENCY_TICKS 10 /* [faults] sensor_latency_ticks: at most 0.1 s */
+
+typedef enum { SIL_FSR_OK = 0, SIL_FSR_DEAD, SIL_FSR_STUCK } sil_fsr_fault_t;
+
+/* [faults] (docs/sil.md "Faults"): applied by the simulator node; the defaults are no fault. */
+typedef struct {
+    int sensor_latency_ticks;       /* the controller gets the sensor frame of k - n ticks  */
+    double command_loss_rate;       /* probability that a tick's command never reaches the
+                                       servos (they keep the previous targets)             */
+    uint64_t command_loss_seed;     /* its RNG's seed (not the noise's)                    */
+    sil_fsr_fault_t fsr;            /* one FSR cell: ok, dead (0 N) or stuck (stuck_n)     */
+    int fsr_foot;                   /* nao_side_t of that cell                              */
+    int fsr_cell;                   /* 0..3: front-left, front-right, rear-left, rear-right */
+    double fsr_stuck_n;             /* what a stuck cell reads, N                           */
+    double acc_bias_m_s2[3];        /* added to the accelerometer, IMU frame               */
+    double gyro_bias_rad_s[3];      /* added to the gyro, IMU frame                        */
+    double torso_angle_bias_rad[2]; /* added to the torso roll and pitch                   */
+    double mass_scale;              /* multiplies mass and inertia (of mass_body or all)   */
+    char mass_body[SIL_NAME_LEN];   /* "" = every body                                     */
+    int mass_body_line;             /* where mass_body was given (-1: --set)               */
+    double floor_friction;          /* sliding friction of floor contacts (<0: the model's) */
+} sil_faults_t;
+
 typedef struct {
     char section[SIL_NAME_LEN]; /* "push" or "push.LABEL"                               */
     int line;                   /* line of the section header (0: created by --set)     */
@@ -68,6 +91,7 @@ typedef struct {
     sil_nan_field_t nan_field;
     double garbage_s;               /* [inject] tick at which malformed messages are sent on
                                        SIL_SENSOR and SIL_CONFIG besides the frame (<0: none) */
+    sil_faults_t faults;            /* [faults]                                         */
     /* bookkeeping of the parse */
     uint32_t seen[8];               /* per section, bit per key                         */
     int section_line[8];            /* header line of each fixed section (0: absent)     */
@@ -94,6 +118,10 @@ const char *sil_support_name(sil_support_t s);
 
 /* The override that alone makes ctl_init reject the parameters (all others applied), or -1. */
 int sil_scenario_rejected_override(const sil_scenario_t *sc);
+
+/* True if any [faults] setting differs from "no fault" (the run.json echo and the run id of a
+ * run without faults do not mention them). */
+bool sil_faults_active(const sil_faults_t *f);
 
 /* The tick of time t_s: round(t_s / SIL_SCENARIO_TICK_S) (one rule for pushes, the support
  * request, the NaN and garbage frames, the run's length). */

@@ -63,7 +63,7 @@ static void section_header(ctx_t *c, const char *s)
         if (scn_add_push(c->sc, name, c->line) < 0) scn_fail(c, "too many push sections (at most 4)", "", "", "");
     } else {
         scn_fail(c, "unknown section [%s] (known: scenario, support, cpg, push, push.LABEL, noise, "
-                "controller, bench, inject, model)", name, "", "");
+                "controller, bench, inject, model, faults)", name, "", "");
     }
 }
 
@@ -145,6 +145,9 @@ static void defaults(sil_scenario_t *sc, const char *label)
     sc->nan_s = -1.0;
     sc->garbage_s = -1.0;
     sc->nan_field = SIL_NAN_GYRO;
+    sc->faults.command_loss_seed = 1;
+    sc->faults.mass_scale = 1.0;
+    sc->faults.floor_friction = -1.0; /* the model's */
     {
         const nao_plant_t plant = NAO_PLANT_DEFAULT_INIT;
         sc->plant = plant;

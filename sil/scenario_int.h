@@ -9,14 +9,17 @@
 
 #include "scenario.h"
 
-typedef enum { K_DOUBLE, K_VEC3, K_BOOL, K_STRING, K_U64, K_SUPPORT, K_NANFIELD, K_SERVO, K_SOLE } kind_t;
+typedef enum {
+    K_DOUBLE, K_VEC3, K_BOOL, K_STRING, K_U64, K_SUPPORT, K_NANFIELD, K_SERVO, K_SOLE,
+    K_INT, K_VEC2, K_FSRFAULT, K_SIDE, K_FSRCELL
+} kind_t;
 
 typedef struct {
     const char *key;
     kind_t kind;
     size_t off;      /* offset in sil_scenario_t (fixed sections) or sil_push_t (push)    */
     size_t size;     /* K_STRING buffer size                                               */
-    double lo, hi;   /* K_DOUBLE / K_VEC3 per component: lo <= v <= hi (lo_open: lo < v)   */
+    double lo, hi;   /* K_DOUBLE, K_INT, K_VEC2/3 per component: lo <= v <= hi (lo_open: lo < v) */
     bool lo_open;
     bool required;
 } key_t_;
@@ -24,7 +27,11 @@ typedef struct {
 #define SC(f) offsetof(sil_scenario_t, f)
 #define PU(f) offsetof(sil_push_t, f)
 
-enum { SEC_SCENARIO, SEC_SUPPORT, SEC_CPG, SEC_NOISE, SEC_BENCH, SEC_INJECT, SEC_MODEL, SEC_FIXED_COUNT };
+enum { SEC_SCENARIO, SEC_SUPPORT, SEC_CPG, SEC_NOISE, SEC_BENCH, SEC_INJECT, SEC_MODEL, SEC_FAULTS,
+       SEC_FIXED_COUNT };
+/* [faults] keys, in table order (scenario_keys.c) */
+enum { FK_LATENCY, FK_LOSS_RATE, FK_LOSS_SEED, FK_FSR, FK_FSR_FOOT, FK_FSR_CELL, FK_FSR_STUCK,
+       FK_ACC_BIAS, FK_GYRO_BIAS, FK_ANGLE_BIAS, FK_MASS_SCALE, FK_MASS_BODY, FK_FRICTION };
 
 enum { PK_FORCE, PK_SITE, PK_BODY, PK_POINT, PK_START, PK_DURATION, PK_RAMP };
 #define SIL_SCENARIO_MAX_BYTES 65536 /* a scenario is a few hundred bytes */

@@ -57,6 +57,22 @@ static const key_t_ k_model[] = {
     {"sole", K_SOLE, SC(plant.sole), 0, 0, 0, false, false},
     {"timestep_s", K_DOUBLE, SC(plant.timestep_s), 0, 0.0, 0.01, false, false},
     {NULL, K_DOUBLE, 0, 0, 0, 0, false, false}};
+/* in FK_* order (scenario_int.h) */
+static const key_t_ k_faults[] = {
+    {"sensor_latency_ticks", K_INT, SC(faults.sensor_latency_ticks), 0, 0, SIL_MAX_LATENCY_TICKS, false, false},
+    {"command_loss_rate", K_DOUBLE, SC(faults.command_loss_rate), 0, 0.0, 1.0, false, false},
+    {"command_loss_seed", K_U64, SC(faults.command_loss_seed), 0, 0, 0, false, false},
+    {"fsr_fault", K_FSRFAULT, SC(faults.fsr), 0, 0, 0, false, false},
+    {"fsr_foot", K_SIDE, SC(faults.fsr_foot), 0, 0, 0, false, false},
+    {"fsr_cell", K_FSRCELL, SC(faults.fsr_cell), 0, 0, 0, false, false},
+    {"fsr_stuck_n", K_DOUBLE, SC(faults.fsr_stuck_n), 0, 0.0, 500.0, false, false},
+    {"imu_acc_bias_m_s2", K_VEC3, SC(faults.acc_bias_m_s2), 0, -50.0, 50.0, false, false},
+    {"imu_gyro_bias_rad_s", K_VEC3, SC(faults.gyro_bias_rad_s), 0, -10.0, 10.0, false, false},
+    {"torso_angle_bias_rad", K_VEC2, SC(faults.torso_angle_bias_rad), 0, -0.5, 0.5, false, false},
+    {"mass_scale", K_DOUBLE, SC(faults.mass_scale), 0, 0.0, 10.0, true, false},
+    {"mass_body", K_STRING, SC(faults.mass_body), SIL_NAME_LEN, 0, 0, false, false},
+    {"floor_friction", K_DOUBLE, SC(faults.floor_friction), 0, 0.0, 10.0, true, false},
+    {NULL, K_DOUBLE, 0, 0, 0, 0, false, false}};
 const key_t_ scn_k_push[] = {
     {"force_n", K_VEC3, PU(force_n), 0, -500.0, 500.0, false, true},
     {"site", K_STRING, PU(site), SIL_NAME_LEN, 0, 0, false, false},
@@ -74,10 +90,10 @@ static const struct { const char *param, *owner; } owned_params[] = {
 };
 
 
-const char *const scn_fixed_names[SEC_FIXED_COUNT] = {"scenario", "support", "cpg",
-                                                         "noise", "bench", "inject", "model"};
-const key_t_ *const scn_fixed_keys[SEC_FIXED_COUNT] = {k_scenario, k_support, k_cpg,
-                                                          k_noise, k_bench, k_inject, k_model};
+const char *const scn_fixed_names[SEC_FIXED_COUNT] = {"scenario", "support", "cpg", "noise",
+                                                         "bench", "inject", "model", "faults"};
+const key_t_ *const scn_fixed_keys[SEC_FIXED_COUNT] = {k_scenario, k_support, k_cpg, k_noise,
+                                                          k_bench, k_inject, k_model, k_faults};
 
 
 /* ---- sections -------------------------------------------------------------------------- */
@@ -137,19 +153,27 @@ static bool parse_double(const char *s, double *out)
     return true;
 }
 
-static bool parse_vec3(const char *s, double v[3])
+static bool parse_vec(const char *s, double *v, int n)
 {
     const char *p = s;
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < n; i++) {
         char *end;
         errno = 0;
         p = scn_trim_left(p);
         v[i] = strtod(p, &end);
         if (end == p || errno == ERANGE || !isfinite(v[i])) return false;
         p = end;
-        if (i < 2 && *p == ',') p++;
+        if (i < n - 1 && *p == ',') p++;
     }
     return *scn_trim_left(p) == '\0';
+}
+
+/* value as one of names[0..n-1]: its index, or -1 */
+static int parse_name(const char *value, const char *const *names, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (strcmp(value, names[i]) == 0) return i;
+    return -1;
 }
 
 static bool parse_bool(const char *s, bool *out)
@@ -186,12 +210,57 @@ static bool set_value(const key_t_ *k, void *base, const char *value, char *msg,
     }
     case K_VEC3: {
         double v[3];
-        if (!parse_vec3(value, v) || !in_range(k, v[0]) || !in_range(k, v[1]) || !in_range(k, v[2])) {
+        if (!parse_vec(value, v, 3) || !in_range(k, v[0]) || !in_range(k, v[1]) || !in_range(k, v[2])) {
             snprintf(msg, len, "%s must be three numbers 'x y z', each in [%g, %g], got '%s'",
                      k->key, k->lo, k->hi, value);
             return false;
         }
         memcpy(dst, v, sizeof v);
+        return true;
+    }
+    case K_VEC2: {
+        double v[2];
+        if (!parse_vec(value, v, 2) || !in_range(k, v[0]) || !in_range(k, v[1])) {
+            snprintf(msg, len, "%s must be two numbers 'roll pitch', each in [%g, %g], got '%s'",
+                     k->key, k->lo, k->hi, value);
+            return false;
+        }
+        memcpy(dst, v, sizeof v);
+        return true;
+    }
+    case K_INT: {
+        double v;
+        int i;
+        if (!parse_double(value, &v) || v != floor(v) || !in_range(k, v)) {
+            snprintf(msg, len, "%s must be an integer in [%g, %g], got '%s'", k->key, k->lo, k->hi,
+                     value);
+            return false;
+        }
+        i = (int)v;
+        memcpy(dst, &i, sizeof i);
+        return true;
+    }
+    case K_FSRFAULT:
+    case K_SIDE:
+    case K_FSRCELL: {
+        static const char *const faults[] = {"none", "dead", "stuck"};
+        static const char *const sides[] = {"left", "right"};
+        static const char *const cells[] = {"fl", "fr", "rl", "rr"};
+        int i = k->kind == K_FSRFAULT ? parse_name(value, faults, 3)
+              : k->kind == K_SIDE ? parse_name(value, sides, 2) : parse_name(value, cells, 4);
+        if (i < 0) {
+            snprintf(msg, len, "%s must be %s, got '%s'", k->key,
+                     k->kind == K_FSRFAULT ? "none, dead or stuck"
+                     : k->kind == K_SIDE ? "left or right"
+                     : "fl, fr, rl or rr (front-left, front-right, rear-left, rear-right)", value);
+            return false;
+        }
+        if (k->kind == K_FSRFAULT) {
+            sil_fsr_fault_t e = (sil_fsr_fault_t)i;
+            memcpy(dst, &e, sizeof e);
+        } else {
+            memcpy(dst, &i, sizeof i);
+        }
         return true;
     }
     case K_BOOL: {
@@ -316,6 +385,7 @@ bool scn_apply(ctx_t *c, const char *section, const char *key, const char *value
             return false;
         }
         sc->seen[s] |= 1u << k;
+        if (s == SEC_FAULTS && k == FK_MASS_BODY) sc->faults.mass_body_line = from_set ? -1 : c->line;
         if (!from_set) c->key_line[s][k] = c->line;
         else if (sc->section_line[s] == 0) sc->section_line[s] = -1;
         return true;

@@ -52,6 +52,14 @@
 enum { TICK_COLUMNS(COL_ENUM) NCOLS };
 static const char *const col_names[NCOLS] = {TICK_COLUMNS(COL_NAME)};
 
+/* [faults] at run time (docs/sil.md "Faults"). */
+typedef struct {
+    ctl_sensors_t hist[SIL_MAX_LATENCY_TICKS + 1]; /* sensed frames, ring by tick          */
+    sil_rng_t loss_rng;                 /* command loss: its own seed, one draw per tick  */
+    int64_t commands_dropped;
+    double total_mass_kg;               /* sum of the bodies' masses after mass_scale     */
+} fault_rt_t;
+
 typedef struct {
     /* inputs */
     sil_scenario_t sc;
@@ -62,6 +70,7 @@ typedef struct {
     nao_sim_t sim;
     sil_push_rt_t push[SIL_MAX_PUSHES];
     sil_rng_t rng;
+    fault_rt_t fault;
     /* LCM and the log */
     lcm_t *lcm;
     bool inproc;                        /* the controller node runs in this process (memq) */
@@ -402,6 +411,101 @@ static void inject_nan(const run_t *r, ctl_sensors_t *s)
     }
 }
 
+/* ---- faults ([faults]) ------------------------------------------------------------------ */
+
+/* Mass scale and floor friction: edits of the loaded model (after the plant), then the
+ * model's constants recomputed and the state reset. Returns false (r failed, status 2) if
+ * mass_body is not a body of the model. */
+static bool faults_setup_model(run_t *r)
+{
+    const sil_faults_t *f = &r->sc.faults;
+    mjModel *m = r->sim.m;
+    char msg[SIL_ERR_LEN];
+    bool edited = false;
+    if (f->mass_scale != 1.0) {
+        int only = -1;
+        if (f->mass_body[0]) {
+            only = mj_name2id(m, mjOBJ_BODY, f->mass_body);
+            if (only <= 0) { /* 0 is the world */
+                if (f->mass_body_line > 0)
+                    snprintf(msg, sizeof msg, "%s:%d: [faults] mass_body '%s' is not a body of %s",
+                             r->sc.file, f->mass_body_line, f->mass_body, r->scene);
+                else
+                    snprintf(msg, sizeof msg, "--set faults.mass_body=%s: not a body of %s",
+                             f->mass_body, r->scene);
+                fail(r, 2, msg);
+                return false;
+            }
+        }
+        for (int b = 1; b < m->nbody; b++) {
+            if (only >= 0 && b != only) continue;
+            m->body_mass[b] *= f->mass_scale;
+            for (int i = 0; i < 3; i++) m->body_inertia[3 * b + i] *= f->mass_scale;
+        }
+        edited = true;
+    }
+    if (f->floor_friction >= 0.0) {
+        /* MuJoCo mixes two geoms' friction by the maximum unless one has the higher
+           priority: the floor gets it, so its coefficient is the contact's (its condim,
+           solref and solimp equal the robot's, docs/model.md "Contact") */
+        int top = 0;
+        for (int g = 0; g < m->ngeom; g++)
+            if (m->geom_priority[g] > top) top = m->geom_priority[g];
+        m->geom_friction[3 * r->sim.floor_geom] = f->floor_friction;
+        m->geom_priority[r->sim.floor_geom] = top + 1;
+    }
+    if (edited) {
+        mj_setConst(m, r->sim.d); /* subtree masses, invweights, ... of the new masses */
+        nao_sim_reset(&r->sim);
+    }
+    r->fault.total_mass_kg = 0.0;
+    for (int b = 1; b < m->nbody; b++) r->fault.total_mass_kg += m->body_mass[b];
+    return true;
+}
+
+/* The sensed frame's faults: a dead or stuck FSR cell, the IMU biases (after the noise). */
+static void faults_sense(const run_t *r, ctl_sensors_t *s)
+{
+    const sil_faults_t *f = &r->sc.faults;
+    if (f->fsr != SIL_FSR_OK)
+        s->fsr_n[f->fsr_foot * NAO_FSR_PER_FOOT + f->fsr_cell] =
+            f->fsr == SIL_FSR_DEAD ? 0.0f : (float)f->fsr_stuck_n;
+    /* a zero bias leaves the value's bits alone (-0 + 0 would be +0) */
+    for (int i = 0; i < 3; i++) {
+        if (f->acc_bias_m_s2[i] != 0.0)
+            s->acc_m_s2[i] = (float)((double)s->acc_m_s2[i] + f->acc_bias_m_s2[i]);
+        if (f->gyro_bias_rad_s[i] != 0.0)
+            s->gyro_rad_s[i] = (float)((double)s->gyro_rad_s[i] + f->gyro_bias_rad_s[i]);
+    }
+    for (int i = 0; i < 2; i++)
+        if (f->torso_angle_bias_rad[i] != 0.0)
+            s->torso_angle_rad[i] = (float)((double)s->torso_angle_rad[i] + f->torso_angle_bias_rad[i]);
+}
+
+/* Sensor latency n: frame k carries what was sensed at tick k - n (at tick 0 for the first
+   n ticks); seq and mode_request stay tick k's. */
+static void faults_delay(run_t *r, int64_t k, ctl_sensors_t *s)
+{
+    const int64_t n = r->sc.faults.sensor_latency_ticks, len = SIL_MAX_LATENCY_TICKS + 1;
+    const int64_t src = k >= n ? k - n : 0;
+    const uint32_t seq = s->seq;
+    const uint8_t mode = s->mode_request;
+    r->fault.hist[k % len] = *s;
+    *s = r->fault.hist[src % len];
+    s->seq = seq;
+    s->mode_request = mode;
+}
+
+/* Command loss: true if tick k's command does not reach the servos. */
+static bool faults_drop_command(run_t *r)
+{
+    if (r->sc.faults.command_loss_rate <= 0.0) return false;
+    /* uniform in (0, 1]: rate 1 drops every command, rate 0 none */
+    if (sil_rng_uniform(&r->fault.loss_rng) > r->sc.faults.command_loss_rate) return false;
+    r->fault.commands_dropped++;
+    return true;
+}
+
 /* [inject] garbage_s: malformed messages on both channels the controller listens to, just
    before the tick's frame (not logged: the log holds what the bench meant to send). */
 static void inject_garbage(run_t *r, const uint8_t *sensor, int sensor_len)
@@ -524,9 +628,10 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
     for (int64_t k = 0; k < r->ticks_planned; k++) {
         ctl_sensors_t s;
         sil_sensor_t out;
-        double row[NCOLS], rpy[3], com[3], cop[2], fz = 0.0, fpush[3];
+        double row[NCOLS], rpy[3], com[3], cop[2], fz = 0.0, fpush[3], imu_angle[2];
         int64_t t0, t1, t2;
         int mode = CTL_MODE_DOUBLE;
+        bool drop;
         if (stopped(r, k)) return;
         r->log_ts_us = k * SIL_TICK_US;
         /* sensors at t_k */
@@ -539,7 +644,11 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
         s.seq = (uint32_t)k;
         s.mode_request = (uint8_t)mode;
         if (r->sc.noise_enabled) add_noise(r, &s);
+        faults_sense(r, &s);
         if (k == nan_tick) inject_nan(r, &s);
+        imu_angle[0] = s.torso_angle_rad[0]; /* the row's IMU columns: as sensed at t_k */
+        imu_angle[1] = s.torso_angle_rad[1];
+        if (r->sc.faults.sensor_latency_ticks > 0) faults_delay(r, k, &s);
         sil_sensor_from_ctl(&s, k * SIL_TICK_US, &out);
         out.seq = k;
         enc_len = sil_sensor_t_encoded_size(&out);
@@ -581,17 +690,20 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
                 r->first_err_status = st;
             }
         }
-        /* apply */
+        /* apply (unless [faults] command loss drops it: the servos keep their targets) */
+        drop = faults_drop_command(r);
         if (finite_command(&r->cmd)) {
-            memcpy(last_targets, r->cmd.joint_target_rad, sizeof last_targets);
-            have_targets = true;
-            nao_sim_command(&r->sim, r->cmd.joint_target_rad);
+            if (!drop) {
+                memcpy(last_targets, r->cmd.joint_target_rad, sizeof last_targets);
+                have_targets = true;
+                nao_sim_command(&r->sim, r->cmd.joint_target_rad);
+            }
         } else {
             r->n_nonfinite++;
             if (!r->first_anomaly[0])
                 snprintf(r->first_anomaly, sizeof r->first_anomaly,
                          "non-finite joint target in the command answering seq %lld", (long long)k);
-            if (have_targets) nao_sim_command(&r->sim, last_targets);
+            if (have_targets && !drop) nao_sim_command(&r->sim, last_targets);
         }
         apply_pushes(r, k, fpush);
         /* the tick's row: true state at t_k, what was sent, what was answered */
@@ -654,8 +766,8 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
             row[COL_ctl_com_z_m] = tm->com_m[2];
         }
         row[COL_mode_request] = mode;
-        row[COL_imu_roll_rad] = s.torso_angle_rad[0];
-        row[COL_imu_pitch_rad] = s.torso_angle_rad[1];
+        row[COL_imu_roll_rad] = imu_angle[0];
+        row[COL_imu_pitch_rad] = imu_angle[1];
         for (int c = 0; c < NCOLS; c++) csv_num(ticks, row[c], c == 0);
         fputc('\n', ticks);
         csv_num(qpos, row[COL_t_s], true);
@@ -733,6 +845,12 @@ static void write_run_json(run_t *r, FILE *f)
             (long long)r->n_nonfinite, (long long)r->n_rejected);
     sil_json_num(f, r->sc.timeout_s);
     fprintf(f, "},\n  \"physics_warnings\": %lld", (long long)r->physics_warnings);
+    if (sil_faults_active(&r->sc.faults)) { /* what the faults did (only with a fault) */
+        fprintf(f, ",\n  \"faults\": {\"commands_dropped\": %lld, \"total_mass_kg\": ",
+                (long long)r->fault.commands_dropped);
+        sil_json_num(f, r->fault.total_mass_kg);
+        fputs("}", f);
+    }
     fprintf(f, ",\n  \"ticks_missed\": %lld,\n  \"lockstep_errors\": %lld,\n"
                "  \"controller\": {\"error_ticks\": %lld, \"first_error_tick\": ",
             (long long)r->n_missed,
@@ -894,6 +1012,11 @@ int main(int argc, char **argv)
         nao_sim_close(&r.sim);
         return 2;
     }
+    if (!faults_setup_model(&r)) {
+        fprintf(stderr, "sil-sim: %s\n", r.error);
+        nao_sim_close(&r.sim);
+        return 2;
+    }
     r.physics_warnings = physics_warnings(r.sim.d); /* fail on any new one */
     if (!resolve_pushes(&r)) {
         fprintf(stderr, "sil-sim: %s\n", r.error);
@@ -909,6 +1032,7 @@ int main(int argc, char **argv)
     if (r.sc.support == SIL_SUPPORT_LEFT) r.swing = NAO_SIDE_RIGHT;
     if (r.sc.support == SIL_SUPPORT_RIGHT) r.swing = NAO_SIDE_LEFT;
     sil_rng_init(&r.rng, r.sc.noise_seed);
+    sil_rng_init(&r.fault.loss_rng, r.sc.faults.command_loss_seed);
     r.run_id = (int64_t)sil_scenario_hash(&r.sc);
     r.ticks_planned = sil_ticks_of(r.sc.duration_s);
     if (sil_netns_check(r.url, err, sizeof err) != 0) {
