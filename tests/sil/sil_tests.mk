@@ -45,4 +45,5 @@ TEST_SCRIPTS  += "$(SIL_TEST_ENV) sh tests/sil/smoke.sh" \
                  "$(SIL_TEST_ENV) sh tests/sil/supervise.sh" \
                  "$(SIL_TEST_ENV) sh tests/sil/reject.sh" \
                  "$(SIL_TEST_ENV) sh tests/sil/paper_claims.sh" \
+                 "$(SIL_TEST_ENV) sh tests/sil/faults.sh" \
                  "$(SIL_TEST_ENV) PIL_ELF=$(CURDIR)/$(PIL_ELF) QEMU=$(QEMU) sh tests/sil/pil.sh"
