@@ -267,6 +267,47 @@ static void test_model_section(void **st)
     assert_non_null(strstr(err, "--set model.profile=soft"));
 }
 
+/* [faults]: values, defaults = no fault (and no change of the run id), the FSR keys together */
+static void test_faults_section(void **st)
+{
+    uint64_t h0, h1;
+    (void)st;
+    assert_int_equal(parse(BASE), 0);
+    assert_false(sil_faults_active(&sc.faults));
+    h0 = sil_scenario_hash(&sc);
+    assert_int_equal(parse(BASE "[faults]\nsensor_latency_ticks = 0\ncommand_loss_rate = 0\n"
+                           "command_loss_seed = 9\nmass_scale = 1\nimu_gyro_bias_rad_s = 0 0 0\n"), 0);
+    assert_false(sil_faults_active(&sc.faults));
+    assert_true(sil_scenario_hash(&sc) == h0); /* the defaults are no fault: the same run */
+    assert_int_equal(parse(BASE "[faults]\nsensor_latency_ticks = 10\ncommand_loss_rate = 0.25\n"
+                           "fsr_fault = stuck\nfsr_foot = right\nfsr_cell = rl\nfsr_stuck_n = 4.5\n"
+                           "imu_acc_bias_m_s2 = 0.1 -0.2 0.3\ntorso_angle_bias_rad = 0.01, -0.02\n"
+                           "mass_scale = 1.5\nmass_body = torso\nfloor_friction = 0.4\n"), 0);
+    assert_true(sil_faults_active(&sc.faults));
+    assert_int_equal(sc.faults.sensor_latency_ticks, 10);
+    assert_true(sc.faults.command_loss_rate == 0.25 && sc.faults.command_loss_seed == 1);
+    assert_int_equal(sc.faults.fsr, SIL_FSR_STUCK);
+    assert_int_equal(sc.faults.fsr_foot, 1);
+    assert_int_equal(sc.faults.fsr_cell, 2);
+    assert_true(sc.faults.fsr_stuck_n == 4.5 && sc.faults.acc_bias_m_s2[1] == -0.2);
+    assert_true(sc.faults.torso_angle_bias_rad[1] == -0.02 && sc.faults.mass_scale == 1.5);
+    assert_string_equal(sc.faults.mass_body, "torso");
+    assert_int_equal(sc.faults.mass_body_line, 17);
+    assert_true(sc.faults.floor_friction == 0.4);
+    h1 = sil_scenario_hash(&sc);
+    assert_true(h1 != h0);
+    assert_int_equal(sil_scenario_set(&sc, "faults.sensor_latency_ticks=2", err, sizeof err), 0);
+    assert_int_equal(sc.faults.sensor_latency_ticks, 2);
+    assert_true(sil_scenario_hash(&sc) != h1);
+    expect_err(BASE "[faults]\nsensor_latency_ticks = -1\n", 8, "integer in [0, 10]");
+    expect_err(BASE "[faults]\nfsr_foot = middle\n", 8, "left or right");
+    expect_err(BASE "[faults]\nfsr_fault = broken\n", 8, "none, dead or stuck");
+    expect_err(BASE "[faults]\nfsr_fault = dead\nfsr_foot = left\n", 7, "needs fsr_foot");
+    expect_err(BASE "[faults]\nfloor_friction = 0\n", 8, "(0, 10]");
+    expect_err(BASE "[faults]\ncommand_loss_seed = 0x10\n", 8, "decimal unsigned integer");
+    expect_err(BASE "[faults]\nimu_acc_bias_m_s2 = 60 0 0\n", 8, "[-50, 50]");
+}
+
 static void test_missing_file(void **st)
 {
     (void)st;
@@ -329,6 +370,7 @@ int main(void)
         cmocka_unit_test(test_set_overrides),
         cmocka_unit_test(test_rejected_inputs),
         cmocka_unit_test(test_model_section),
+        cmocka_unit_test(test_faults_section),
         cmocka_unit_test(test_missing_file),
         cmocka_unit_test(test_shipped_scenarios),
         cmocka_unit_test(test_paper_scenarios),
