@@ -764,7 +764,7 @@ def summary(out, sweep, points, trows, thr, failed, build):
             L.append("| %s | %s | %s | %d |" % (_label(pt), show(a), show(b),
                                                  sum(e["runs"] for e in (a, b) if e)))
     elif set(sweep.controllers) == {"cpg", "nocpg"}:
-        import report  # sil/report/report.py: worse(), worse_motion() (pair_scan's verdicts)
+        import report  # sil/report/report.py: worse(), worse_motion(): the verdicts
         by = {(r["point"], r["controller"]): r for r in trows}
         L += ["## With and without the CPG", "",
               "| point | without CPG | with CPG | backward swing without / with (rad) | settle without / with (s) | verdict |",
