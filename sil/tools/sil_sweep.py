@@ -114,6 +114,8 @@ class Sweep:
             raise SweepError("%s: --set %s: expected section.key=value" % (PROG, text))
         if key == "cpg.enabled":
             raise SweepError("%s: --set %s: cpg.enabled is set by [sweep] controllers" % (PROG, text))
+        if self.lines.get(key) == 0:
+            raise SweepError("%s: --set %s: %s is given twice" % (PROG, text, key))
         clash = self.lines.get(key) or next((ln for _, ov, ln in self.cases if key in ov), None)
         if clash:
             raise SweepError("%s: --set %s: line %d sets %s already" % (self.path, text, clash, key))

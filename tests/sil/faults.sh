@@ -35,6 +35,7 @@ run mu_01 --inproc --set faults.floor_friction=0.1
 run mu_03 --inproc --set faults.floor_friction=0.3
 ALL="--set faults.sensor_latency_ticks=2 --set faults.command_loss_rate=0.2 --set faults.fsr_fault=dead
   --set faults.fsr_foot=right --set faults.fsr_cell=fl --set faults.torso_angle_bias_rad=0.01,0
+  --set faults.imu_acc_bias_m_s2=0.1,0,-0.1 --set faults.imu_gyro_bias_rad_s=0,0.01,0
   --set faults.mass_scale=1.1 --set faults.floor_friction=0.5"
 # shellcheck disable=SC2086
 run all_inproc --inproc $ALL
