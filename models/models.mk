@@ -12,12 +12,12 @@ NAO_SIM_WARN    := -std=c99 -pedantic -Wall -Wextra -Werror -Wshadow -Wconversio
 NAO_SIM_LIB     := $(BUILD)/models/libnao_sim.a
 NAO_SIM_SAN_LIB := $(BUILD)/models/san/libnao_sim.a
 
-$(BUILD)/models/nao_sim.o: models/nao_sim.c models/nao_sim.h firmware/ctl_io.h firmware/nao_joints.h
+$(BUILD)/models/nao_sim.o: models/nao_sim.c models/nao_sim.h models/nao_plant.h firmware/ctl_io.h firmware/nao_joints.h
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC      $<")
 	$(Q)$(CC) $(NAO_SIM_WARN) $(HOST_OPT) $(NAO_SIM_CFLAGS) -c $< -o $@
 
-$(BUILD)/models/san/nao_sim.o: models/nao_sim.c models/nao_sim.h firmware/ctl_io.h firmware/nao_joints.h
+$(BUILD)/models/san/nao_sim.o: models/nao_sim.c models/nao_sim.h models/nao_plant.h firmware/ctl_io.h firmware/nao_joints.h
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC(san) $<")
 	$(Q)$(CC) $(NAO_SIM_WARN) $(HOST_OPT) $(SAN) $(NAO_SIM_CFLAGS) -c $< -o $@
