@@ -23,6 +23,8 @@
  *   from the site along the force in the frames with t0 <= t < t1.
  *   --info 1 prints the robot's world bounding box (geoms off the world body) and CoM
  *   per frame, to compare the model's proportions with the NAO's.
+ *   --shadow-px N sets the shadow map's side (default: the model's <quality shadowsize>);
+ *   the shadow pass is most of a software frame's cost and grows with its area.
  * Camera angles in degrees (MuJoCo's free camera: azimuth 90 looks along +y, so +x
  * is to the image's right; azimuth 180 looks along -x, +y to the right). The look-at
  * point defaults to the whole-body CoM of the first frame and stays fixed, so motion
@@ -65,6 +67,7 @@ typedef struct {
     double views_deg[RENDER_MAX_FRAMES]; /* --key only: one frame per camera azimuth */
     int n_views;
     int info;                            /* print the robot's bounding box            */
+    int shadow_px;                       /* shadow map side, 0: the model's           */
     const char *push_site;               /* draw the push as an arrow onto this site   */
     double push[5];                      /* t_start_s, t_end_s, fx, fy, fz (N, world)  */
     int have_push;
@@ -242,7 +245,8 @@ static void usage(void)
             "usage: render --model FILE.xml --out FILE.png (--key NAME | --qpos qpos.csv "
             "--times t1,t2,..)\n"
             "              [--labels \"l1;l2;..\"] [--width PX] [--height PX]\n"
-            "              [--azimuth DEG] [--elevation DEG] [--distance M] [--lookat x,y,z]\n");
+            "              [--azimuth DEG] [--elevation DEG] [--distance M] [--lookat x,y,z]\n"
+            "              [--shadow-px N]\n");
     exit(2);
 }
 
@@ -303,6 +307,12 @@ static void parse_args(int argc, char **argv, render_args_t *a)
                 die("--push needs t_start,t_end,fx,fy,fz, got '%s'%s", val, "");
             }
             a->have_push = 1;
+        } else if (strcmp(opt, "--shadow-px") == 0) {
+            const double px = parse_double(val, "--shadow-px");
+            if (px < 64.0 || px > 8192.0 || px != floor(px)) {
+                die("--shadow-px must be an integer from 64 to 8192, got '%s'%s", val, "");
+            }
+            a->shadow_px = (int)px;
         } else if (strcmp(opt, "--info") == 0) {
             a->info = strcmp(val, "1") == 0;
         } else if (strcmp(opt, "--lookat") == 0) {
@@ -478,6 +488,9 @@ int main(int argc, char **argv)
     }
     m->vis.global.offwidth = w;
     m->vis.global.offheight = h;
+    if (a.shadow_px > 0) {
+        m->vis.quality.shadowsize = a.shadow_px;
+    }
 
     mjvScene scn;
     mjvCamera cam;

@@ -28,6 +28,16 @@ sil-report: deps $(SIL_RENDER) ## the report from the runs in build/sil/ (CLAIMS
 	$(Q)$(PYTHON) sil/report/report.py --sil-dir $(SIL_REPORT_DIR) --model $(SIL_REPORT_MODEL) \
 	  --render $(SIL_RENDER) $(SIL_REPORT_FLAGS) $(if $(filter 1,$(CLAIMS)),--claims)
 
+# make sil's report job (sil.mk): the same report, started by make sil's own make -j as soon
+# as the last run is done, while the videos are still being made. The videos that make is
+# making (SIL_VIDEOS of video.mk; none with VIDEO=0) are linked without waiting for them
+# (--videos-made): make sil fails if one of them fails.
+.PHONY: sil-report-job
+sil-report-job: $(SIL_PAPER_OK) $(SIL_EXTRA_OK) $(SIL_RENDER)
+	$(Q)$(PYTHON) sil/report/report.py --sil-dir $(SIL_REPORT_DIR) --model $(SIL_REPORT_MODEL) \
+	  --render $(SIL_RENDER) $(SIL_REPORT_FLAGS) $(if $(filter 1,$(CLAIMS)),--claims) \
+	  $(if $(filter-out 0,$(VIDEO)),--videos-made $(notdir $(SIL_VIDEOS)))
+
 # The standing robot for the docs: rendered offscreen, recompressed through matplotlib.
 nao-picture: deps $(SIL_RENDER) ## render docs/figures/nao_standing.png
 	$(Q)$(SIL_RENDER) --model $(SIL_REPORT_MODEL) --key stance --views 150,180,90 --info 1 \

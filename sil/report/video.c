@@ -35,8 +35,10 @@
 #define VIDEO_CAPTION_LEN 512
 #define VIDEO_ARROW_BASE_M 0.30 /* arrow length 0.30 m + 0.02 m/N: a 5 N push still shows */
 #define VIDEO_ARROW_M_PER_N 0.02
-#define VIDEO_SHADOW_PX 2048 /* shadow map 2048 (the model's 4096) and no multisampling (4):    */
-#define VIDEO_MSAA 0         /* half the CPU per frame; the edges are a little harder at 480 px */
+#define VIDEO_SHADOW_PX 1024 /* shadow map 1024 (the model's 4096) and no multisampling (4): */
+#define VIDEO_MSAA 0         /* a quarter of the CPU per frame (the shadow pass dominates a   */
+                             /* software frame); edges a little harder at 480 px, shadows  */
+                             /* the same to the eye                                        */
 
 typedef struct {
     const char *model_path, *qpos_path, *frames_path, *out_path, *push_site;
