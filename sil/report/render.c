@@ -25,6 +25,11 @@
  *   per frame, to compare the model's proportions with the NAO's.
  *   --shadow-px N sets the shadow map's side (default: the model's <quality shadowsize>);
  *   the shadow pass is most of a software frame's cost and grows with its area.
+ *   render --batch FILE renders one PNG per line of FILE, each line the options above
+ *   separated by tabs; every line names the same --model, --width, --height and
+ *   --shadow-px (one GL context serves them all: Mesa compiles its shaders once, which is
+ *   most of a single strip's cost). Errors name FILE:LINE; the PNGs of the lines before
+ *   an error are written.
  * Camera angles in degrees (MuJoCo's free camera: azimuth 90 looks along +y, so +x
  * is to the image's right; azimuth 180 looks along -x, +y to the right). The look-at
  * point defaults to the whole-body CoM of the first frame and stays fixed, so motion
@@ -74,9 +79,12 @@ typedef struct {
 } render_args_t;
 
 
+/* With --batch: "FILE:LINE: " of the strip being rendered, put before every error. */
+static char die_where[1100] = "";
+
 static void die(const char *fmt, const char *a, const char *b)
 {
-    fprintf(stderr, "render: ");
+    fprintf(stderr, "render: %s", die_where);
     fprintf(stderr, fmt, a, b);
     fputc('\n', stderr);
     exit(2);
@@ -443,76 +451,107 @@ static void add_push_arrow(const mjData *d, mjvScene *scn, int site, const doubl
 
 /* ------------------------------------------------------------------ main */
 
-int main(int argc, char **argv)
-{
-    render_args_t a;
-    parse_args(argc, argv, &a);
-    crc_init();
+/* The GL side shared by every strip of one process: OSMesa context, MuJoCo's scene and
+ * render context, sized and configured from the first strip's options. */
+typedef struct {
+    mjModel *m;
+    mjData *d;
+    OSMesaContext ctx;
+    unsigned char *osbuf;
+    mjvScene scn;
+    mjrContext con;
+    char *model_path;
+    int width_px, height_px, shadow_px;
+} render_gl_t;
 
+static void gl_open(render_gl_t *g, const render_args_t *a)
+{
     char err[1000] = "";
-    mjModel *m = mj_loadXML(a.model_path, NULL, err, (int)sizeof err);
-    if (m == NULL) {
-        die("cannot load model %s: %s", a.model_path, err);
+    g->m = mj_loadXML(a->model_path, NULL, err, (int)sizeof err);
+    if (g->m == NULL) {
+        die("cannot load model %s: %s", a->model_path, err);
     }
-    mjData *d = mj_makeData(m);
-    qpos_csv_t log = {0, 0, NULL};
-    int push_site = -1;
-    int key = -1;
-    if (a.push_site != NULL) {
-        push_site = mj_name2id(m, mjOBJ_SITE, a.push_site);
-        if (push_site < 0) {
-            die("%s: no site named '%s'", a.model_path, a.push_site);
-        }
-    }
-    if (a.qpos_path != NULL) {
-        char qerr[512];
-        if (qpos_csv_load(a.qpos_path, m->nq, &log, qerr, sizeof qerr) != 0) {
-            die("%s%s", qerr, "");
-        }
-    } else {
-        key = mj_name2id(m, mjOBJ_KEY, a.key_name);
-        if (key < 0) {
-            die("%s: no keyframe named '%s'", a.model_path, a.key_name);
-        }
+    g->d = mj_makeData(g->m);
+    g->model_path = strdup(a->model_path);
+    g->width_px = a->width_px;
+    g->height_px = a->height_px;
+    g->shadow_px = a->shadow_px;
+    if (g->model_path == NULL) {
+        die("out of memory%s%s", "", "");
     }
 
     /* GL context: OSMesa, software, no display. MuJoCo renders to its own FBO. */
-    OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, NULL);
-    if (ctx == NULL) {
+    g->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, NULL);
+    if (g->ctx == NULL) {
         die("OSMesaCreateContextExt failed (is libosmesa6 installed?)%s%s", "", "");
     }
-    const int w = a.width_px, h = a.height_px;
-    unsigned char *osbuf = malloc((size_t)w * (size_t)h * 4u);
-    if (osbuf == NULL || !OSMesaMakeCurrent(ctx, osbuf, GL_UNSIGNED_BYTE, w, h)) {
+    const int w = a->width_px, h = a->height_px;
+    g->osbuf = malloc((size_t)w * (size_t)h * 4u);
+    if (g->osbuf == NULL || !OSMesaMakeCurrent(g->ctx, g->osbuf, GL_UNSIGNED_BYTE, w, h)) {
         die("OSMesaMakeCurrent failed%s%s", "", "");
     }
-    m->vis.global.offwidth = w;
-    m->vis.global.offheight = h;
-    if (a.shadow_px > 0) {
-        m->vis.quality.shadowsize = a.shadow_px;
+    g->m->vis.global.offwidth = w;
+    g->m->vis.global.offheight = h;
+    if (a->shadow_px > 0) {
+        g->m->vis.quality.shadowsize = a->shadow_px;
     }
-
-    mjvScene scn;
-    mjvCamera cam;
-    mjvOption opt;
-    mjrContext con;
-    mjv_defaultScene(&scn);
-    mjv_defaultCamera(&cam);
-    mjv_defaultOption(&opt);
-    mjr_defaultContext(&con);
-    mjv_makeScene(m, &scn, 2000);
-    mjr_makeContext(m, &con, mjFONTSCALE_150);
-    mjr_setBuffer(mjFB_OFFSCREEN, &con);
-    if (con.currentBuffer != mjFB_OFFSCREEN || con.offWidth < w || con.offHeight < h) {
+    mjv_defaultScene(&g->scn);
+    mjr_defaultContext(&g->con);
+    mjv_makeScene(g->m, &g->scn, 2000);
+    mjr_makeContext(g->m, &g->con, mjFONTSCALE_150);
+    mjr_setBuffer(mjFB_OFFSCREEN, &g->con);
+    if (g->con.currentBuffer != mjFB_OFFSCREEN || g->con.offWidth < w || g->con.offHeight < h) {
         die("offscreen framebuffer not available%s%s", "", "");
     }
+}
 
+static void gl_close(render_gl_t *g)
+{
+    mjr_freeContext(&g->con);
+    mjv_freeScene(&g->scn);
+    OSMesaDestroyContext(g->ctx);
+    free(g->osbuf);
+    free(g->model_path);
+    mj_deleteData(g->d);
+    mj_deleteModel(g->m);
+}
+
+/* One PNG: the frames of a (a strip, or the keyframe views). */
+static void render_one(render_gl_t *g, const render_args_t *a)
+{
+    mjModel *m = g->m;
+    mjData *d = g->d;
+    qpos_csv_t log = {0, 0, NULL};
+    int push_site = -1;
+    int key = -1;
+    if (a->push_site != NULL) {
+        push_site = mj_name2id(m, mjOBJ_SITE, a->push_site);
+        if (push_site < 0) {
+            die("%s: no site named '%s'", a->model_path, a->push_site);
+        }
+    }
+    if (a->qpos_path != NULL) {
+        char qerr[512];
+        if (qpos_csv_load(a->qpos_path, m->nq, &log, qerr, sizeof qerr) != 0) {
+            die("%s%s", qerr, "");
+        }
+    } else {
+        key = mj_name2id(m, mjOBJ_KEY, a->key_name);
+        if (key < 0) {
+            die("%s: no keyframe named '%s'", a->model_path, a->key_name);
+        }
+    }
+    const int w = a->width_px, h = a->height_px;
+    mjvCamera cam;
+    mjvOption opt;
+    mjv_defaultCamera(&cam);
+    mjv_defaultOption(&opt);
     cam.type = mjCAMERA_FREE;
-    cam.azimuth = a.azimuth_deg;
-    cam.elevation = a.elevation_deg;
-    cam.distance = a.distance_m;
+    cam.azimuth = a->azimuth_deg;
+    cam.elevation = a->elevation_deg;
+    cam.distance = a->distance_m;
 
-    const int n = a.n_times;
+    const int n = a->n_times;
     const int strip_w = n * w + (n - 1) * RENDER_GAP_PX;
     unsigned char *strip = malloc((size_t)strip_w * (size_t)h * 3u);
     unsigned char *frame = malloc((size_t)w * (size_t)h * 3u);
@@ -522,25 +561,25 @@ int main(int argc, char **argv)
     memset(strip, 255, (size_t)strip_w * (size_t)h * 3u);
 
     for (int i = 0; i < n; i++) {
-        if (a.qpos_path != NULL) {
-            const double *row = qpos_at(&log, a.times_s[i], a.qpos_path);
+        if (a->qpos_path != NULL) {
+            const double *row = qpos_at(&log, a->times_s[i], a->qpos_path);
             mju_copy(d->qpos, row + 1, m->nq);
         } else {
             mju_copy(d->qpos, m->key_qpos + (size_t)key * (size_t)m->nq, m->nq);
         }
         mju_zero(d->qvel, m->nv);
         mj_forward(m, d);
-        if (a.n_views > 0) {
-            cam.azimuth = a.views_deg[i];
+        if (a->n_views > 0) {
+            cam.azimuth = a->views_deg[i];
         }
-        if (a.info) {
+        if (a->info) {
             char lab[64];
             snprintf(lab, sizeof lab, "frame %d", i + 1);
             print_robot_box(m, d, lab);
         }
         if (i == 0) {
-            if (a.have_lookat) {
-                mju_copy3(cam.lookat, a.lookat_m);
+            if (a->have_lookat) {
+                mju_copy3(cam.lookat, a->lookat_m);
             } else {
                 /* subtree_com of the world body: the CoM of every moving body (the
                  * world body itself has no mass), i.e. the robot's CoM. */
@@ -548,40 +587,110 @@ int main(int argc, char **argv)
             }
         }
         mjrRect vp = {0, 0, w, h};
-        mjv_updateScene(m, d, &opt, NULL, &cam, mjCAT_ALL, &scn);
-        if (push_site >= 0 && a.qpos_path != NULL && a.times_s[i] >= a.push[0] - 1e-9 &&
-            a.times_s[i] < a.push[1] - 1e-9) {
-            add_push_arrow(d, &scn, push_site, a.push + 2);
+        mjv_updateScene(m, d, &opt, NULL, &cam, mjCAT_ALL, &g->scn);
+        if (push_site >= 0 && a->qpos_path != NULL && a->times_s[i] >= a->push[0] - 1e-9 &&
+            a->times_s[i] < a->push[1] - 1e-9) {
+            add_push_arrow(d, &g->scn, push_site, a->push + 2);
         }
-        mjr_render(vp, &scn, &con);
+        mjr_render(vp, &g->scn, &g->con);
         char label[RENDER_MAX_LABEL];
-        if (a.n_labels > 0) {
-            snprintf(label, sizeof label, "%s", a.labels[i]);
-        } else if (a.key_name != NULL) {
-            snprintf(label, sizeof label, "keyframe %s, azimuth %.0f", a.key_name, cam.azimuth);
+        if (a->n_labels > 0) {
+            snprintf(label, sizeof label, "%s", a->labels[i]);
+        } else if (a->key_name != NULL) {
+            snprintf(label, sizeof label, "keyframe %s, azimuth %.0f", a->key_name, cam.azimuth);
         } else {
-            snprintf(label, sizeof label, "(%d) t = %.2f s", i + 1, a.times_s[i]);
+            snprintf(label, sizeof label, "(%d) t = %.2f s", i + 1, a->times_s[i]);
         }
         mjrRect lab = {0, h - RENDER_LABEL_PX, w, RENDER_LABEL_PX};
-        mjr_label(lab, mjFONT_NORMAL, label, 0.15f, 0.15f, 0.15f, 0.85f, 1.0f, 1.0f, 1.0f, &con);
-        mjr_readPixels(frame, NULL, vp, &con);
+        mjr_label(lab, mjFONT_NORMAL, label, 0.15f, 0.15f, 0.15f, 0.85f, 1.0f, 1.0f, 1.0f, &g->con);
+        mjr_readPixels(frame, NULL, vp, &g->con);
         for (int r = 0; r < h; r++) { /* GL rows are bottom-up; PNG rows top-down */
             memcpy(strip + ((size_t)r * (size_t)strip_w + (size_t)i * (size_t)(w + RENDER_GAP_PX)) * 3u,
                    frame + (size_t)(h - 1 - r) * (size_t)w * 3u, (size_t)w * 3u);
         }
     }
-    if (png_write(a.out_path, strip, strip_w, h) != 0) {
-        die("cannot write %s: %s", a.out_path, strerror(errno));
+    if (png_write(a->out_path, strip, strip_w, h) != 0) {
+        die("cannot write %s: %s", a->out_path, strerror(errno));
     }
-
     free(frame);
     free(strip);
     qpos_csv_free(&log);
-    mjr_freeContext(&con);
-    mjv_freeScene(&scn);
-    OSMesaDestroyContext(ctx);
-    free(osbuf);
-    mj_deleteData(d);
-    mj_deleteModel(m);
+}
+
+#define RENDER_BATCH_MAX_ARGS 64
+
+/* --batch FILE: one strip per line (tab-separated options), one GL context for all. */
+static int run_batch(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        die("cannot open %s: %s", path, strerror(errno));
+    }
+    render_gl_t g;
+    int have_gl = 0, line_no = 0, n_done = 0;
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    while ((len = getline(&line, &cap, f)) > 0) {
+        line_no++;
+        snprintf(die_where, sizeof die_where, "%s:%d: ", path, line_no);
+        while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r')) {
+            line[--len] = '\0';
+        }
+        if (len == 0) {
+            continue;
+        }
+        char *argv[RENDER_BATCH_MAX_ARGS + 1];
+        int argc = 0;
+        argv[argc++] = "render";
+        char *save = NULL;
+        for (char *tok = strtok_r(line, "\t", &save); tok != NULL; tok = strtok_r(NULL, "\t", &save)) {
+            if (argc >= RENDER_BATCH_MAX_ARGS) {
+                die("more than %s options on one line%s", "63", "");
+            }
+            argv[argc++] = tok;
+        }
+        argv[argc] = NULL;
+        render_args_t a;
+        parse_args(argc, argv, &a);
+        if (!have_gl) {
+            gl_open(&g, &a);
+            have_gl = 1;
+        } else if (strcmp(a.model_path, g.model_path) != 0 || a.width_px != g.width_px ||
+                   a.height_px != g.height_px || a.shadow_px != g.shadow_px) {
+            die("every line must give the first line's --model, --width, --height and "
+                "--shadow-px (%s%s)", g.model_path, "");
+        }
+        render_one(&g, &a);
+        n_done++;
+    }
+    if (ferror(f)) {
+        die("cannot read %s: %s", path, strerror(errno));
+    }
+    free(line);
+    fclose(f);
+    die_where[0] = '\0';
+    if (n_done == 0) {
+        die("%s: no lines%s", path, "");
+    }
+    gl_close(&g);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    crc_init();
+    if (argc >= 2 && strcmp(argv[1], "--batch") == 0) {
+        if (argc != 3) {
+            die("usage: render --batch FILE (one strip's options per line, tab-separated)%s%s", "", "");
+        }
+        return run_batch(argv[2]);
+    }
+    render_args_t a;
+    parse_args(argc, argv, &a);
+    render_gl_t g;
+    gl_open(&g, &a);
+    render_one(&g, &a);
+    gl_close(&g);
     return 0;
 }

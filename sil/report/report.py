@@ -307,19 +307,17 @@ def strip_events(m, n=STRIP_FRAMES):
     return out
 
 
-def render_strip(render_bin, model, run_dir, m, out_png, ticks=None, compress=True):
-    """The snapshot strip as a PNG; compress=False leaves the renderer's uncompressed PNG
-    (for a strip that is only read back into the snapshots figure)."""
+def strip_options(model, run_dir, m, out_png, ticks=None):
+    """The renderer's options (without the program) for the snapshot strip of one run."""
     events = strip_events(m)
     times = [t for t, _ in events]
     az = 90.0 if m["push_axis"] == "x" else 180.0
     labels = ";".join("(%d) %.2f s %s" % (i + 1, t, name) for i, (t, name) in enumerate(events))
-    raw = out_png + ".raw.png"
-    cmd = [render_bin, "--model", model, "--qpos", os.path.join(run_dir, "qpos.csv"),
+    cmd = ["--model", model, "--qpos", os.path.join(run_dir, "qpos.csv"),
            "--times", ",".join("%.3f" % t for t in times), "--labels", labels,
            "--width", str(STRIP_W), "--height", str(STRIP_H), "--azimuth", str(az),
            "--elevation", "-6", "--distance", "1.6" if m["fell"] else "1.25",
-           "--shadow-px", str(STRIP_SHADOW_PX), "--out", raw if compress else out_png]
+           "--shadow-px", str(STRIP_SHADOW_PX), "--out", out_png]
     if ticks is not None:
         # look at the pre-push CoM; for a fall, 0.2 m further along the push, where the
         # robot lands, so that it stays in the frame
@@ -337,12 +335,48 @@ def render_strip(render_bin, model, run_dir, m, out_png, ticks=None, compress=Tr
             m["push_force_peak_n"][1], m["push_force_peak_n"][2])]
     if not os.path.isfile(os.path.join(run_dir, "qpos.csv")):
         raise silrun.InputError("%s: missing (no such file)" % os.path.join(run_dir, "qpos.csv"))
+    return cmd
+
+
+def render_strip(render_bin, model, run_dir, m, out_png, ticks=None, compress=True):
+    """The snapshot strip as a PNG; compress=False leaves the renderer's uncompressed PNG
+    (for a strip that is only read back into the snapshots figure)."""
+    raw = out_png + ".raw.png"
+    cmd = [render_bin] + strip_options(model, run_dir, m, raw if compress else out_png, ticks)
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
     if r.returncode != 0:
         raise silrun.InputError("snapshot strip for %s failed: %s" % (run_dir, r.stderr.strip()))
     if compress:
         compress_png(raw, out_png)
         os.remove(raw)
+
+
+def render_strips(render_bin, jobs, batch_dir, n_batches):
+    """Render many strips [(options, run_dir)] with n_batches renderer processes at once
+    (render --batch: one GL context, so Mesa compiles its shaders once per process rather
+    than once per strip, which was most of a strip's cost)."""
+    n = max(1, min(n_batches, len(jobs)))
+    procs = []
+    for k in range(n):
+        part = jobs[k::n]
+        path = os.path.join(batch_dir, ".strips.%d.tsv" % k)
+        for opts, run_dir in part:
+            if any("\t" in o or "\n" in o for o in opts):
+                raise silrun.InputError("%s: a strip option holds a tab or a newline" % run_dir)
+        silrun.atomic_write_text(path, "".join("\t".join(opts) + "\n" for opts, _ in part))
+        try:
+            procs.append((path, subprocess.Popen([render_bin, "--batch", path], stdout=subprocess.PIPE,
+                                                 stderr=subprocess.PIPE, universal_newlines=True)))
+        except OSError as e:
+            raise silrun.InputError("cannot start %s: %s" % (render_bin, e.strerror))
+    errors = []
+    for path, p in procs:
+        _, err = p.communicate()
+        if p.returncode != 0:
+            errors.append(err.strip() or "%s --batch %s: exit status %d" % (render_bin, path, p.returncode))
+        os.remove(path)
+    if errors:
+        raise silrun.InputError("snapshot strips failed: %s" % "; ".join(errors))
 
 
 def compress_png(src, dst):
@@ -649,10 +683,13 @@ def build(sil_dir, model, render_bin, do_render, do_plots=True, jobs=None, video
                              os.path.join(tmp_dir, png))
             f[("panels", cpg)] = png
             if do_render:
+                # rendered before the pool (render_strips); a pair's strips go into its
+                # snapshots figure and are then removed, an unpaired run's is kept
                 spng = "%s_strip.png" % name
-                # a pair's strips go into its snapshots figure and are then removed
-                render_strip(render_bin, model, d, m, os.path.join(tmp_dir, spng), ticks,
-                             compress=len(pair) != 2)
+                if len(pair) != 2:
+                    raw = os.path.join(tmp_dir, spng + ".raw.png")
+                    compress_png(raw, os.path.join(tmp_dir, spng))
+                    os.remove(raw)
                 f[("strip", cpg)] = spng
         if len(pair) == 2:
             png = "%s_overlay.png" % key
@@ -691,9 +728,17 @@ def build(sil_dir, model, render_bin, do_render, do_plots=True, jobs=None, video
         else:
             todo.append((fk, key, pair))
         inputs[fk] = {"digest": dg}
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo)))
+    if do_render and do_plots and todo:
+        strips = []
+        for _, _, pair in todo:
+            for cpg, (name, d, ticks, m) in sorted(pair.items()):
+                png = os.path.join(tmp_dir, "%s_strip.png" % name)
+                strips.append((strip_options(model, d, m, png + (".raw.png" if len(pair) != 2 else ""),
+                                             ticks), d))
+        render_strips(render_bin, strips, tmp_dir, jobs)
     del _FIG_JOBS[:]
     _FIG_JOBS.extend((lambda key=key, pair=pair: figures_for(key, pair)) for _, key, pair in todo)
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo)))
     if jobs > 1:
         with multiprocessing.get_context("fork").Pool(jobs) as pool:
             results = pool.map(_fig_job, range(len(todo)), chunksize=1)

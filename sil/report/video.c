@@ -39,6 +39,8 @@
 #define VIDEO_MSAA 0         /* a quarter of the CPU per frame (the shadow pass dominates a   */
                              /* software frame); edges a little harder at 480 px, shadows  */
                              /* the same to the eye                                        */
+#define VIDEO_SLICES 16 /* capsules and spheres in 16 slices and 8 stacks (MuJoCo's 28, 16): */
+#define VIDEO_STACKS 8  /* a quarter fewer CPU seconds a frame, the same picture at 480 px    */
 
 typedef struct {
     const char *model_path, *qpos_path, *frames_path, *out_path, *push_site;
@@ -250,6 +252,8 @@ int main(int argc, char **argv)
     m->vis.global.offheight = h;
     m->vis.quality.shadowsize = VIDEO_SHADOW_PX;
     m->vis.quality.offsamples = VIDEO_MSAA;
+    m->vis.quality.numslices = VIDEO_SLICES;
+    m->vis.quality.numstacks = VIDEO_STACKS;
 
     mjvScene scn;
     mjvCamera cam;

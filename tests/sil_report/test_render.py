@@ -166,6 +166,44 @@ class Render(unittest.TestCase):
             f.write("t_s,q0,q1,q2,q3,q4,q5,q6\n0,0,0,0.25,1,0,0,0\n0.01,0,0,x,1,0,0,0\n")
         self.expect_error("line 3, column 4", "--model", BOX, "--qpos", bad, "--times", "0")
 
+    def test_batch_same_bytes_as_single(self):
+        """--batch (one GL context for every line) writes, per line, exactly the PNG that
+        the same options give alone; a line with another frame size is an error naming
+        FILE:LINE, after the lines before it were written."""
+        folder = synth.make_run(os.path.join(self.d, "run"), profile=[(3.0, 0.4)])
+        q = os.path.join(folder, "qpos.csv")
+        lines = [["--model", BOX, "--qpos", q, "--times", "2.0,4.0", "--labels", "a;b",
+                  "--width", "120", "--height", "160", "--push-site", "torso_com",
+                  "--push", "3.9,4.1,15,0,0"],
+                 ["--model", BOX, "--key", "stance", "--views", "90,180",
+                  "--width", "120", "--height", "160", "--azimuth", "180"],
+                 ["--model", BOX, "--qpos", q, "--times", "3.5", "--width", "120",
+                  "--height", "160", "--distance", "0.8", "--lookat", "0.1,0,0.3"]]
+        batch = os.path.join(self.d, "batch.tsv")
+        with open(batch, "w") as f:
+            for k, opts in enumerate(lines):
+                f.write("\t".join(opts + ["--out", os.path.join(self.d, "b%d.png" % k)]) + "\n")
+        r = run("--batch", batch)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for k, opts in enumerate(lines):
+            single = os.path.join(self.d, "s%d.png" % k)
+            r = run(*(opts + ["--out", single]))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(single, "rb") as a, open(os.path.join(self.d, "b%d.png" % k), "rb") as b:
+                self.assertEqual(a.read(), b.read(), "line %d" % (k + 1))
+        with open(batch, "w") as f:
+            f.write("\t".join(lines[0] + ["--out", os.path.join(self.d, "c0.png")]) + "\n\n")
+            f.write("\t".join(["--model", BOX, "--key", "stance", "--width", "100", "--height",
+                               "160", "--out", os.path.join(self.d, "c1.png")]) + "\n")
+        r = run("--batch", batch)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("%s:3: every line must give the first line's --model, --width" % batch, r.stderr)
+        self.assertTrue(os.path.exists(os.path.join(self.d, "c0.png")))
+        self.assertFalse(os.path.exists(os.path.join(self.d, "c1.png")))
+        r = run("--batch", os.path.join(self.d, "none.tsv"))
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("cannot open", r.stderr)
+
 
 if __name__ == "__main__":
     if len(sys.argv) < 2:

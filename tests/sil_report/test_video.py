@@ -103,6 +103,17 @@ class Links(unittest.TestCase):
             self.assertNotIn("](videos/ds_push_x_cpg.mp4)", line)
             self.assertNotIn("](videos/ds_push_x_side_by_side.mp4)", line)
             self.assertIn("not linked: `videos/ds_push_x_side_by_side.mp4`, `videos/ds_push_x_cpg.mp4`", line)
+            # make sil links the videos it is making (--videos-made), whatever is on disk now,
+            # and the line is then the one a finished set of fresh videos gives
+            os.remove(os.path.join(vd, "ds_push_x_cpg.mp4"))
+            made = frozenset(("ds_push_x_side_by_side.mp4", "ds_push_x_cpg.mp4"))
+            line = report.video_links(sil, "ds_push_x", pair, made)[0]
+            self.assertNotIn("not linked", line)
+            fresh = time.time() + 20
+            for n in ("ds_push_x_side_by_side", "ds_push_x_nocpg", "ds_push_x_cpg"):
+                open(os.path.join(vd, n + ".mp4"), "w").close()
+                os.utime(os.path.join(vd, n + ".mp4"), (fresh, fresh))
+            self.assertEqual(report.video_links(sil, "ds_push_x", pair), [line, ""])
 
 
 if __name__ == "__main__":
