@@ -105,8 +105,8 @@ SIL_RUN_ENV    := SIL_BIN_DIR=$(CURDIR)/$(SIL_DIR) SIL_SCENE=$(CURDIR)/$(SIL_SCE
 # make sil's runs: in-process (memq://; byte-identical outputs to the udpm runs, tests/sil/smoke.sh)
 SIL_RUN_FLAGS  ?= --inproc
 SIL_JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
-# what make sil runs besides the runs, as parallel jobs in the same make (the videos,
-# sil/report/video.mk, join; the report, sil/report/report.mk, comes last)
+# what make sil runs besides the runs and the report, as parallel jobs in the same make
+# (the videos, sil/report/video.mk, join)
 SIL_PARALLEL_TARGETS :=
 
 # A run is redone when its scenario, a node or the model changes; the .ok stamp exists only
@@ -132,9 +132,10 @@ sil-run-stamps: $(SIL_PAPER_OK) $(SIL_EXTRA_OK) ## (part of make sil) the run fo
 sil-runs: deps $(SIL_PAPER_OK) ## only the paper's four push runs, into build/sil/<run>/
 sil-extra: deps $(SIL_EXTRA_OK) ## only the generalisation runs (sil/scenarios/extra/), into build/sil/extra/
 
-# One make -j over everything: the paper runs first, then the videos (each starts when its
-# run is done), the generalisation runs, and the report (sil-report-job, report.mk), which
-# starts when the last run is done, alongside the videos. No phase waits for another.
+# One make -j over everything: the runs, then the report (sil-report-job, report.mk) as soon
+# as the last run is done, and the videos (each as soon as its run is done and a job slot is
+# free) alongside the report's figure workers, so that no core waits for a phase to end
+# (the report's serial start, loading the runs, overlaps a video).
 # The report fragment (sil/report/report.mk) defines sil-report; CLAIMS=1 is passed through.
 # The generalisation runs are part of make sil: the report reads build/sil/extra/ too, and a
 # run left over from an older controller must never appear next to fresh ones (each run is
@@ -143,7 +144,7 @@ sil: deps $(SIL_BINS) ## every push run (over all cores, in-process), then the r
 	$(Q)for d in $(SIL_DIR)/extra/*/; do [ -d "$$d" ] || continue; \
 	  [ -f "sil/scenarios/extra/$$(basename "$$d").ini" ] || { echo "  SIL     removing stale $$d"; rm -rf "$$d"; }; done
 ifneq ($(wildcard sil/report/report.mk),)
-	$(Q)$(MAKE) --no-print-directory -j$(SIL_JOBS) $(SIL_PAPER_OK) $(SIL_PARALLEL_TARGETS) $(SIL_EXTRA_OK) sil-report-job
+	$(Q)$(MAKE) --no-print-directory -j$(SIL_JOBS) $(SIL_PAPER_OK) $(SIL_EXTRA_OK) sil-report-job $(SIL_PARALLEL_TARGETS)
 else
 	$(Q)$(MAKE) --no-print-directory -j$(SIL_JOBS) $(SIL_PAPER_OK) $(SIL_PARALLEL_TARGETS) $(SIL_EXTRA_OK)
 	@echo "sil: runs in $(SIL_DIR)/; no report fragment (sil/report/report.mk) yet"

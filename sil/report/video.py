@@ -2,7 +2,7 @@
 """A SIL run as an MP4: the offscreen renderer (sil-video) piped into ffmpeg.
 
 usage: video.py RUN_DIR --out OUT.mp4 [--model models/scene.xml] [--video-bin PATH]
-                [--t0 S] [--t1 S] [--fps 25] [--width 480] [--height 400] [--title TEXT]
+                [--t0 S] [--t1 S] [--fps 15] [--width 480] [--height 400] [--title TEXT]
        video.py --pair WITHOUT.mp4 WITH.mp4 --out OUT.mp4
 
 One run: every 1/fps s from t0 (default 0) to t1 (default the end of the run), the robot at
@@ -31,6 +31,9 @@ import report  # noqa: E402  (experiment_key)
 import silrun  # noqa: E402
 
 CRF = 23  # x264 quality (lower is better); the robot on a plain floor compresses well
+# Frames per second: 15 shows a 0.25 s push in 4 frames and a fall in 7 or more, for 60 % of
+# the rendering of 25 fps (the renderer is most of a video's cost)
+VIDEO_FPS = 15
 POSTURE = ("standing up", "double support", "shifting over the {s} foot", "lifting the {o} foot",
            "single support on the {s} foot", "lowering the {o} foot", "shifting back")
 PULSE = {0: "rest", 1: "pulse", 2: "return"}
@@ -124,7 +127,7 @@ def _ffmpeg_out(out):
             "-movflags", "+faststart", "-f", "mp4", out]
 
 
-def render_run(run_dir, out, model, video_bin, t0=None, t1=None, fps=25, width=480, height=400,
+def render_run(run_dir, out, model, video_bin, t0=None, t1=None, fps=VIDEO_FPS, width=480, height=400,
                title=None):
     ticks, m = metrics_mod.load_dir(run_dir)
     run = silrun.read_run_json(os.path.join(run_dir, "run.json"))
@@ -206,7 +209,7 @@ def main(argv=None):
     ap.add_argument("--video-bin", default="build/sil/report/sil-video")
     ap.add_argument("--t0", type=float)
     ap.add_argument("--t1", type=float)
-    ap.add_argument("--fps", type=float, default=25)
+    ap.add_argument("--fps", type=float, default=VIDEO_FPS)
     ap.add_argument("--width", type=int, default=480)
     ap.add_argument("--height", type=int, default=400)
     ap.add_argument("--title")
