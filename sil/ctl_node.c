@@ -3,7 +3,9 @@
  * simulator, then one ctl_step() per sensor frame, the command and the telemetry published
  * at once. Protocol: docs/sil.md.
  *
- * usage: sil-ctl [--lcm URL] [--startup-timeout-s S] [--idle-timeout-s S] [--quiet] */
+ * usage: sil-ctl [--lcm URL] [--startup-timeout-s S] [--idle-timeout-s S] [--quiet] [--hops FILE]
+ * --hops FILE: the per-frame timestamps of the round trip (sil/sil_hops.h), written when the
+ * run ends, for the simulator's run.json "transport_hops_us" (sil-run passes it to both). */
 #define _POSIX_C_SOURCE 200809L
 #include <lcm/lcm.h>
 #include <stdbool.h>
@@ -20,7 +22,7 @@
 static int usage(void)
 {
     fprintf(stderr, "usage: sil-ctl [--lcm URL] [--startup-timeout-s S] [--idle-timeout-s S] "
-                    "[--quiet]\n");
+                    "[--quiet] [--hops FILE]\n");
     return 2;
 }
 
@@ -28,6 +30,7 @@ int main(int argc, char **argv)
 {
     static sil_ctl_node_t n; /* large (the controller state): static storage, owned by main */
     const char *url = SIL_DEFAULT_LCM_URL;
+    const char *hops_path = NULL;
     double startup_s = 10.0, idle_s = 10.0;
     for (int i = 1; i < argc; i++) {
         char *end;
@@ -38,7 +41,8 @@ int main(int argc, char **argv)
         } else if (strcmp(argv[i], "--idle-timeout-s") == 0 && i + 1 < argc) {
             idle_s = strtod(argv[++i], &end);
             if (*end || !(idle_s > 0.0)) return usage();
-        } else if (strcmp(argv[i], "--quiet") == 0) n.quiet = true;
+        } else if (strcmp(argv[i], "--hops") == 0 && i + 1 < argc) hops_path = argv[++i];
+        else if (strcmp(argv[i], "--quiet") == 0) n.quiet = true;
         else return usage();
     }
     {
@@ -55,6 +59,7 @@ int main(int argc, char **argv)
         return 1;
     }
     sil_ctl_node_attach(&n, n.lcm, n.quiet, false);
+    n.hops_path = hops_path;
     while (!n.done) {
         /* Poll for CTL_SPIN_NS after the last message, then block: in lockstep the next
          * frame follows within a physics step, and waking a blocked process costs more. */

@@ -12,15 +12,13 @@
 
 typedef sil_ctl_node_t node_t;
 
-static void on_sensor(const lcm_recv_buf_t *rb, const char *ch, const sil_sensor_t *msg, void *user)
+static void on_sensor(const lcm_recv_buf_t *rb, const sil_sensor_t *msg, node_t *n, int64_t t0)
 {
-    node_t *n = user;
     sil_command_t cmd;
     sil_telemetry_t tm;
+    sil_ctl_hop_t hop;
     ctl_status_t st;
-    int64_t t0 = sil_now_ns(), step_ns = 0;
-    (void)rb;
-    (void)ch;
+    int64_t step_ns = 0;
     n->last_msg_ns = t0;
     if (!n->configured) {
         n->ignored_frames++;
@@ -28,8 +26,17 @@ static void on_sensor(const lcm_recv_buf_t *rb, const char *ch, const sil_sensor
     }
     if (n->frames == 0) n->cpu0_ns = sil_cpu_ns();
     st = sil_ctl_tick(&n->params, &n->state, msg, &cmd, &tm, &step_ns);
+    /* the command first: the simulator steps on it; the telemetry only fills its log row */
+    hop.cmd_pub_ns = sil_now_ns();
     sil_command_t_publish(n->lcm, SIL_CH_COMMAND, &cmd);
+    hop.cmd_sent_ns = sil_now_ns();
     sil_telemetry_t_publish(n->lcm, SIL_CH_TELEMETRY, &tm);
+    hop.tm_sent_ns = sil_now_ns();
+    hop.seq = msg->seq;
+    hop.kernel_ns = sil_kernel_stamp_ns(rb->recv_utime, n->rt_offset_ns);
+    hop.recv_ns = t0;
+    hop.step_ns = step_ns;
+    (void)sil_ctl_hops_push(&n->hops, &n->n_hops, &n->cap_hops, &hop);
     n->frames++;
     if (st != CTL_OK) n->error_frames++;
     n->ctl_ns += step_ns;
@@ -53,6 +60,9 @@ static void on_config(const lcm_recv_buf_t *rb, const char *ch, const sil_config
         s.node_ns = n->node_ns;
         s.rejected = n->rejected;
         s.cpu_ns = n->frames > 0 && !n->inproc ? sil_cpu_ns() - n->cpu0_ns : 0;
+        if (n->hops_path && !n->done && sil_ctl_hops_write(n->hops_path, n->hops, n->n_hops) != 0 &&
+            !n->quiet)
+            fprintf(stderr, "sil-ctl: %s: cannot write the hop timings\n", n->hops_path);
         sil_ctl_stats_t_publish(n->lcm, SIL_CH_STATS, &s);
         n->done = true;
         return;
@@ -87,10 +97,11 @@ static void rejected(node_t *n, const char *ch, int verdict)
 
 static void raw_sensor(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
+    int64_t t0 = sil_now_ns(); /* the hop from the simulator ends here */
     sil_sensor_t m;
     int v = sil_decode_sensor(rb->data, (size_t)rb->data_size, &m);
     if (v != SIL_MSG_OK) rejected(u, ch, v);
-    else on_sensor(rb, ch, &m, u);
+    else on_sensor(rb, &m, u, t0);
 }
 
 static void raw_config(const lcm_recv_buf_t *rb, const char *ch, void *u)
@@ -107,6 +118,7 @@ void sil_ctl_node_attach(sil_ctl_node_t *n, lcm_t *lcm, bool quiet, bool inproc)
     n->quiet = quiet;
     n->inproc = inproc;
     n->last_msg_ns = sil_now_ns();
+    n->rt_offset_ns = sil_realtime_offset_ns();
     lcm_subscribe(lcm, SIL_CH_SENSOR, raw_sensor, n);
     lcm_subscribe(lcm, SIL_CH_CONFIG, raw_config, n);
 }

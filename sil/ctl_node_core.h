@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "ctl_adapter.h"
+#include "sil_hops.h"
 
 typedef struct {
     lcm_t *lcm;
@@ -23,6 +24,11 @@ typedef struct {
     int64_t ctl_ns, node_ns;
     int64_t cpu0_ns;            /* process CPU time at the first sensor frame */
     int64_t last_msg_ns;
+    /* the round trip's hops (sil/sil_hops.h): one record per answered frame */
+    int64_t rt_offset_ns;       /* CLOCK_REALTIME - CLOCK_MONOTONIC, for LCM's kernel stamps */
+    sil_ctl_hop_t *hops;
+    int64_t n_hops, cap_hops;
+    const char *hops_path;      /* written at the shutdown, before the answer; NULL: not */
 } sil_ctl_node_t;
 
 /* Subscribe the node's handlers (sensor_t, config_t) on lcm; n must be zeroed before. */

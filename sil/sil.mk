@@ -43,7 +43,7 @@ SIL_LIBS   := $(SIL_LCM_LIBS) $(SIL_INIH_LIBS) $(SIL_MJ_LIBS) -lm
 # the resolved scenario (scenario.c); tests and fuzz targets compile the same list.
 SIL_SCENARIO_SRCS := sil/scenario.c sil/scenario_ini.c sil/scenario_keys.c
 SIL_COMMON_OBJS := $(patsubst sil/%.c,$(SIL_OBJ)/%.o,$(SIL_SCENARIO_SRCS)) $(SIL_OBJ)/push.o $(SIL_OBJ)/sil_msg.o $(SIL_OBJ)/sil_rng.o \
-                   $(SIL_OBJ)/sil_util.o $(SIL_GEN_OBJS)
+                   $(SIL_OBJ)/sil_util.o $(SIL_OBJ)/sil_hops.o $(SIL_GEN_OBJS)
 SIL_SIM := $(SIL_DIR)/sil-sim
 SIL_CTL := $(SIL_DIR)/sil-ctl
 SIL_REPLAY := $(SIL_DIR)/sil-replay
@@ -75,7 +75,7 @@ $(SIL_SIM): $(SIL_OBJ)/sim_node.o $(SIL_OBJ)/ctl_node_core.o $(SIL_OBJ)/ctl_adap
 	$(Q)$(CC) -o $@ $^ $(SIL_LIBS)
 
 $(SIL_CTL): $(SIL_OBJ)/ctl_node.o $(SIL_OBJ)/ctl_node_core.o $(SIL_OBJ)/ctl_adapter.o $(SIL_OBJ)/sil_msg.o \
-    $(SIL_OBJ)/sil_util.o $(SIL_GEN_OBJS) $(SIL_CTL_DEPS)
+    $(SIL_OBJ)/sil_util.o $(SIL_OBJ)/sil_hops.o $(SIL_GEN_OBJS) $(SIL_CTL_DEPS)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) -o $@ $^ $(SIL_LCM_LIBS) -lm
 

@@ -48,6 +48,7 @@ RUN_FILES = ("ticks.csv", "qpos.csv", "run.log.lcm", "run.json")
 # plant map's stamp (sil/tools/plant_map.py). Anything else means --out names a folder that
 # is not a run's.
 RUN_FOLDER_OK = set(RUN_FILES) | {".ok", "metrics.json", ".sets"}
+HOPS_FILE = "ctl_hops.tmp"  # sil-ctl --hops, read and removed by sil-sim (sil/sil_hops.h)
 GRACE_S = 2.0           # SIGTERM -> SIGKILL
 CTL_AFTER_SIM_S = 2.0   # the controller ends this soon after a complete run (shutdown message)
 POLL_S = 0.01
@@ -444,8 +445,13 @@ def outer(argv):
         sys.exit(EXIT_INPUT)
 
     rfd, wfd = os.pipe()
-    spec = {"ip": ip, "ctl": ctl_argv, "timeout_s": timeout_s, "report_fd": wfd, "inproc": inproc,
-            "sim": [sim_bin, scenario] + set_args + ["--out", tmp, "--out-label", out, "--scene", scene]}
+    # the built-in controller's per-frame timestamps, for the simulator's run.json
+    # "transport_hops_us" (sil/sil_hops.h); a SIL_CTL controller gives none
+    hops = os.path.join(tmp, HOPS_FILE)
+    hops_args = ["--hops", hops] if not inproc and not os.environ.get("SIL_CTL") else []
+    spec = {"ip": ip, "ctl": ctl_argv + hops_args, "timeout_s": timeout_s, "report_fd": wfd,
+            "inproc": inproc, "sim": [sim_bin, scenario] + set_args + ["--out", tmp, "--out-label",
+                                                                      out, "--scene", scene] + hops_args}
     rep = None
     if not stop:
         try:
@@ -482,6 +488,9 @@ def outer(argv):
     if rep is None:
         rep = {"setup_error": None, "signal": None, "nodes": None}
 
+    for p in (hops, hops + ".tmp"):  # sil-sim removes it once read; not if it failed first
+        if os.path.exists(p):
+            os.remove(p)
     run_json = os.path.join(tmp, "run.json")
     sim_json = None
     if os.path.exists(run_json):

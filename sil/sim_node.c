@@ -5,8 +5,10 @@
  * every tick and writes the run's output folder. Protocol and formats: docs/sil.md.
  *
  * usage: sil-sim SCENARIO.ini [--set section.key=value ...] [--out DIR] [--scene XML]
- *                [--lcm URL | --inproc] [--check] [--quiet] [--out-label DIR]
+ *                [--lcm URL | --inproc] [--check] [--quiet] [--out-label DIR] [--hops FILE]
  * (--out-label: the folder named in the closing message; sil-run gives the final one)
+ * --hops FILE: the controller's per-frame timestamps (sil-ctl --hops FILE), read after the
+ * run for run.json "transport_hops_us" (sil/sil_hops.h); removed once read.
  * --inproc: the controller node's handlers (sil/ctl_node_core.c) run in this process on the
  * same LCM instance (memq://): the same encoded messages, the same log, no network.
  * exit: 0 run complete; 1 bench failure (lockstep, controller, I/O); 2 bad input. */
@@ -25,6 +27,7 @@
 #include "push.h"
 #include "scenario.h"
 #include "sil_msg.h"
+#include "sil_hops.h"
 #include "sil_rng.h"
 #include "sil_util.h"
 
@@ -96,6 +99,14 @@ typedef struct {
     double mj_us[mjNTIMER];             /* MuJoCo's stage timers over the loop (us)       */
     int64_t mj_steps;
     int64_t ns_physics, ns_lcm, ns_loop, ns_startup, ns_total_start, cpu_loop_ns;
+    /* the round trip's hops (sil/sil_hops.h) */
+    sil_sim_hop_t *hops;                /* one per planned tick; NULL: not measured */
+    int64_t rx_ns;                      /* the raw handler being run was entered then */
+    int64_t rt_offset_ns;
+    const char *hops_path;              /* the controller's records (sil-ctl --hops) */
+    const sil_ctl_node_t *ctl;          /* --inproc: the controller node, for its records */
+    sil_ctl_hop_t *ctl_hops;            /* the controller's records, read after the run */
+    int64_t n_ctl_hops;
     char error[SIL_ERR_LEN];
     int exit_status;
     const char *failed_node;            /* "sil-ctl" when the controller is at fault      */
@@ -144,6 +155,10 @@ static void on_command(const lcm_recv_buf_t *rb, const char *ch, const sil_comma
     if (m->seq == r->expect && !r->got_cmd) {
         r->cmd = *m;
         r->got_cmd = true;
+        if (r->hops) {
+            r->hops[r->expect].cmd_ns = r->rx_ns;
+            r->hops[r->expect].cmd_kernel_ns = sil_kernel_stamp_ns(rb->recv_utime, r->rt_offset_ns);
+        }
     } else if (m->seq <= r->expect) { /* every frame before expect was answered already */
         r->n_dup++;
         note_anomaly(r, "duplicate (repeated or late) command", m->seq);
@@ -160,6 +175,10 @@ static void on_telemetry(const lcm_recv_buf_t *rb, const char *ch, const sil_tel
     if (m->seq == r->expect && !r->got_tm) {
         r->tm = *m;
         r->got_tm = true;
+        if (r->hops) {
+            r->hops[r->expect].tm_ns = r->rx_ns;
+            r->hops[r->expect].tm_kernel_ns = sil_kernel_stamp_ns(rb->recv_utime, r->rt_offset_ns);
+        }
     } else if (m->seq <= r->expect) { /* every frame before expect was answered already */
         r->n_dup++;
         note_anomaly(r, "duplicate (repeated or late) telemetry", m->seq);
@@ -202,7 +221,9 @@ static void rejected(run_t *r, const char *ch, int verdict)
     static void raw(const lcm_recv_buf_t *rb, const char *ch, void *u)                  \
     {                                                                                   \
         type m;                                                                         \
-        int v = decode(rb->data, (size_t)rb->data_size, &m);                            \
+        int v;                                                                          \
+        ((run_t *)u)->rx_ns = sil_now_ns();                                             \
+        v = decode(rb->data, (size_t)rb->data_size, &m);                                \
         if (v != SIL_MSG_OK) rejected(u, ch, v);                                        \
         else typed(rb, ch, &m, u);                                                      \
     }
@@ -552,7 +573,9 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
             return;
         }
         if (k == garbage_tick) inject_garbage(r, buf, enc_len);
+        if (r->hops) r->hops[k].pub_ns = sil_now_ns();
         lcm_publish(r->lcm, SIL_CH_SENSOR, buf, (unsigned)enc_len);
+        if (r->hops) r->hops[k].sent_ns = sil_now_ns();
         log_event(r, SIL_CH_SENSOR, buf, enc_len);
         {
             int64_t deadline = t1 + (int64_t)(r->sc.timeout_s * 1e9);
@@ -571,6 +594,7 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
         }
         t2 = sil_now_ns();
         r->ns_lcm += t2 - t1;
+        if (r->hops) r->hops[k].done_ns = t2;
         /* controller status */
         {
             int32_t st = r->cmd.status;
@@ -782,7 +806,12 @@ static void write_run_json(run_t *r, FILE *f)
     sil_json_num(f, loop_s - phys_s - (double)r->ns_lcm * 1e-9);
     fputs(", \"startup\": ", f);
     sil_json_num(f, (double)r->ns_startup * 1e-9);
-    fputs("},\n  \"physics_us_per_tick\": {", f);
+    fputs("},\n  \"transport_hops_us\": ", f);
+    if (r->hops)
+        sil_hops_json(f, r->hops, r->ticks_done, r->ctl_hops, r->n_ctl_hops, !r->inproc);
+    else
+        fputs("null", f);
+    fputs(",\n  \"physics_us_per_tick\": {", f);
     {
         static const struct { int t; const char *name; } st[] = {
             {mjTIMER_STEP, "step"}, {mjTIMER_POS_KINEMATICS, "kinematics"},
@@ -814,7 +843,7 @@ static void write_run_json(run_t *r, FILE *f)
 static int usage(void)
 {
     fprintf(stderr, "usage: sil-sim SCENARIO.ini [--set section.key=value ...] [--out DIR] "
-                    "[--scene XML] [--lcm URL | --inproc] [--check] [--quiet] [--out-label DIR]\n");
+                    "[--scene XML] [--lcm URL | --inproc] [--check] [--quiet] [--out-label DIR] [--hops FILE]\n");
     return 2;
 }
 
@@ -858,6 +887,7 @@ int main(int argc, char **argv)
         else if (strcmp(argv[i], "--check") == 0) check_only = true;
         else if (strcmp(argv[i], "--quiet") == 0) r.quiet = true;
         else if (strcmp(argv[i], "--out-label") == 0 && i + 1 < argc) r.out_label = argv[++i];
+        else if (strcmp(argv[i], "--hops") == 0 && i + 1 < argc) r.hops_path = argv[++i];
         else if (argv[i][0] == '-' || path) return usage();
         else path = argv[i];
     }
@@ -968,7 +998,10 @@ int main(int argc, char **argv)
     if (r.inproc) {
         static sil_ctl_node_t ctl; /* large (the controller state): static storage */
         sil_ctl_node_attach(&ctl, r.lcm, true, true);
+        r.ctl = &ctl;
     }
+    r.rt_offset_ns = sil_realtime_offset_ns();
+    r.hops = r.ticks_planned > 0 ? calloc((size_t)r.ticks_planned, sizeof *r.hops) : NULL;
     mjcb_time = mj_clock_us;
     if (handshake(&r)) {
         int64_t t0 = sil_now_ns(), c0 = sil_cpu_ns();
@@ -981,6 +1014,14 @@ int main(int argc, char **argv)
         r.cpu_loop_ns = sil_cpu_ns() - c0;
     }
     shutdown_ctl(&r);
+    if (r.ctl) { /* --inproc: the controller node's records are in this process */
+        r.ctl_hops = r.ctl->hops;
+        r.n_ctl_hops = r.ctl->n_hops;
+    } else if (r.hops_path) {
+        if (r.got_stats) r.n_ctl_hops = sil_ctl_hops_read(r.hops_path, &r.ctl_hops);
+        if (r.n_ctl_hops < 0) r.n_ctl_hops = 0;
+        remove(r.hops_path);
+    }
     lcm_destroy(r.lcm);
     lcm_eventlog_destroy(r.log);
     r.log = NULL;
