@@ -3,7 +3,10 @@
  * simulator, then one ctl_step() per sensor frame, the command and the telemetry published
  * at once. Protocol: docs/sil.md.
  *
- * usage: sil-ctl [--lcm URL] [--startup-timeout-s S] [--idle-timeout-s S] [--quiet] [--hops FILE]
+ * usage: sil-ctl [--lcm URL [--lcm-up URL]] [--startup-timeout-s S] [--idle-timeout-s S] [--quiet]
+ *                [--hops FILE]
+ * --lcm-up URL: publish the answers there rather than on --lcm (sil-run gives each direction its
+ * own udpm port, so that no node's receive thread wakes up for its own datagrams).
  * --hops FILE: the per-frame timestamps of the round trip (sil/sil_hops.h), written when the
  * run ends, for the simulator's run.json "transport_hops_us" (sil-run passes it to both). */
 #define _POSIX_C_SOURCE 200809L
@@ -19,9 +22,15 @@
 
 #define CTL_SPIN_NS 2000000 /* 2 ms */
 
+static void sil_ctl_close(sil_ctl_node_t *n)
+{
+    if (n->lcm_tx && n->lcm_tx != n->lcm) lcm_destroy(n->lcm_tx);
+    lcm_destroy(n->lcm);
+}
+
 static int usage(void)
 {
-    fprintf(stderr, "usage: sil-ctl [--lcm URL] [--startup-timeout-s S] [--idle-timeout-s S] "
+    fprintf(stderr, "usage: sil-ctl [--lcm URL [--lcm-up URL]] [--startup-timeout-s S] [--idle-timeout-s S] "
                     "[--quiet] [--hops FILE]\n");
     return 2;
 }
@@ -30,11 +39,12 @@ int main(int argc, char **argv)
 {
     static sil_ctl_node_t n; /* large (the controller state): static storage, owned by main */
     const char *url = SIL_DEFAULT_LCM_URL;
-    const char *hops_path = NULL;
+    const char *hops_path = NULL, *url_up = NULL;
     double startup_s = 10.0, idle_s = 10.0;
     for (int i = 1; i < argc; i++) {
         char *end;
         if (strcmp(argv[i], "--lcm") == 0 && i + 1 < argc) url = argv[++i];
+        else if (strcmp(argv[i], "--lcm-up") == 0 && i + 1 < argc) url_up = argv[++i];
         else if (strcmp(argv[i], "--startup-timeout-s") == 0 && i + 1 < argc) {
             startup_s = strtod(argv[++i], &end);
             if (*end || !(startup_s > 0.0)) return usage();
@@ -47,7 +57,8 @@ int main(int argc, char **argv)
     }
     {
         char err[512];
-        if (sil_netns_check(url, err, sizeof err) != 0) {
+        if (sil_netns_check(url, err, sizeof err) != 0 ||
+            (url_up && sil_netns_check(url_up, err, sizeof err) != 0)) {
             fprintf(stderr, "sil-ctl: %s\n", err);
             return 1;
         }
@@ -59,27 +70,36 @@ int main(int argc, char **argv)
         return 1;
     }
     sil_ctl_node_attach(&n, n.lcm, n.quiet, false);
+    long long exp_spin = getenv("SIL_EXP_CTL_SPIN_NS") ? atoll(getenv("SIL_EXP_CTL_SPIN_NS")) : CTL_SPIN_NS;
+    if (url_up) {
+        n.lcm_tx = lcm_create(url_up); /* publish only: LCM opens no receive socket for it */
+        if (!n.lcm_tx) {
+            fprintf(stderr, "sil-ctl: cannot open LCM at %s (--lcm-up)\n", url_up);
+            sil_ctl_close(&n);
+            return 1;
+        }
+    }
     n.hops_path = hops_path;
     while (!n.done) {
         /* Poll for CTL_SPIN_NS after the last message, then block: in lockstep the next
          * frame follows within a physics step, and waking a blocked process costs more. */
-        int rc = lcm_handle_timeout(n.lcm, (sil_now_ns() - n.last_msg_ns < CTL_SPIN_NS) ? 0 : 100);
+        int rc = lcm_handle_timeout(n.lcm, (sil_now_ns() - n.last_msg_ns < exp_spin) ? 0 : 100);
         double quiet_s = (double)(sil_now_ns() - n.last_msg_ns) * 1e-9;
         if (rc < 0) {
             fprintf(stderr, "sil-ctl: LCM error while waiting for messages\n");
-            lcm_destroy(n.lcm);
+            sil_ctl_close(&n);
             return 1;
         }
         if (!n.configured && n.frames == 0 && quiet_s > startup_s) {
             fprintf(stderr, "sil-ctl: no valid configuration from the simulator within %g s\n",
                     startup_s);
-            lcm_destroy(n.lcm);
+            sil_ctl_close(&n);
             return 1;
         }
         if (n.configured && quiet_s > idle_s) {
             fprintf(stderr, "sil-ctl: no message from the simulator for %g s after %lld frames; "
                             "giving up\n", idle_s, (long long)n.frames);
-            lcm_destroy(n.lcm);
+            sil_ctl_close(&n);
             return 1;
         }
     }
@@ -87,6 +107,6 @@ int main(int argc, char **argv)
         fprintf(stderr, "sil-ctl: %lld frames, %lld with error status, ctl_step %.3f us/frame\n",
                 (long long)n.frames, (long long)n.error_frames,
                 n.frames ? (double)n.ctl_ns * 1e-3 / (double)n.frames : 0.0);
-    lcm_destroy(n.lcm);
+    sil_ctl_close(&n);
     return 0;
 }

@@ -28,9 +28,9 @@ static void on_sensor(const lcm_recv_buf_t *rb, const sil_sensor_t *msg, node_t 
     st = sil_ctl_tick(&n->params, &n->state, msg, &cmd, &tm, &step_ns);
     /* the command first: the simulator steps on it; the telemetry only fills its log row */
     hop.cmd_pub_ns = sil_now_ns();
-    sil_command_t_publish(n->lcm, SIL_CH_COMMAND, &cmd);
+    sil_command_t_publish(n->lcm_tx, SIL_CH_COMMAND, &cmd);
     hop.cmd_sent_ns = sil_now_ns();
-    sil_telemetry_t_publish(n->lcm, SIL_CH_TELEMETRY, &tm);
+    sil_telemetry_t_publish(n->lcm_tx, SIL_CH_TELEMETRY, &tm);
     hop.tm_sent_ns = sil_now_ns();
     hop.seq = msg->seq;
     hop.kernel_ns = sil_kernel_stamp_ns(rb->recv_utime, n->rt_offset_ns);
@@ -63,7 +63,7 @@ static void on_config(const lcm_recv_buf_t *rb, const char *ch, const sil_config
         if (n->hops_path && !n->done && sil_ctl_hops_write(n->hops_path, n->hops, n->n_hops) != 0 &&
             !n->quiet)
             fprintf(stderr, "sil-ctl: %s: cannot write the hop timings\n", n->hops_path);
-        sil_ctl_stats_t_publish(n->lcm, SIL_CH_STATS, &s);
+        sil_ctl_stats_t_publish(n->lcm_tx, SIL_CH_STATS, &s);
         n->done = true;
         return;
     }
@@ -83,7 +83,7 @@ static void on_config(const lcm_recv_buf_t *rb, const char *ch, const sil_config
         n->configured = ready.status == 0;
         n->run_id = msg->run_id;
     }
-    sil_ready_t_publish(n->lcm, SIL_CH_READY, &ready);
+    sil_ready_t_publish(n->lcm_tx, SIL_CH_READY, &ready);
 }
 
 /* Every message goes through sil_msg.c's checked decoders; a rejected one is counted
@@ -115,6 +115,7 @@ static void raw_config(const lcm_recv_buf_t *rb, const char *ch, void *u)
 void sil_ctl_node_attach(sil_ctl_node_t *n, lcm_t *lcm, bool quiet, bool inproc)
 {
     n->lcm = lcm;
+    n->lcm_tx = lcm;
     n->quiet = quiet;
     n->inproc = inproc;
     n->last_msg_ns = sil_now_ns();

@@ -12,7 +12,8 @@
 #include "sil_hops.h"
 
 typedef struct {
-    lcm_t *lcm;
+    lcm_t *lcm;                 /* where the simulator's messages arrive */
+    lcm_t *lcm_tx;              /* where the answers go: lcm, or the uplink (sil-ctl --lcm-up) */
     ctl_params_t params;
     ctl_state_t state;          /* the one controller instance */
     bool configured;

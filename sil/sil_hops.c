@@ -87,13 +87,13 @@ enum {
     H_ROUND_TRIP, H_SENSOR_PUBLISH, H_SENSOR_TO_CTL, H_SENSOR_TO_KERNEL, H_SENSOR_KERNEL_TO_HANDLER,
     H_CTL_HANDLER_TO_PUBLISH, H_CTL_STEP, H_COMMAND_PUBLISH, H_COMMAND_TO_SIM,
     H_COMMAND_TO_KERNEL, H_COMMAND_KERNEL_TO_HANDLER, H_TELEMETRY_PUBLISH,
-    H_TELEMETRY_AFTER_COMMAND, H_TELEMETRY_KERNEL_TO_HANDLER, H_ANSWER_TO_RETURN, NHOPS
+    H_TELEMETRY_AFTER_COMMAND, H_TELEMETRY_WAIT, H_ANSWER_TO_RETURN, NHOPS
 };
 static const char *const hop_names[NHOPS] = {
     "round_trip", "sensor_publish", "sensor_to_ctl", "sensor_to_kernel",
     "sensor_kernel_to_handler", "ctl_handler_to_publish", "ctl_step", "command_publish",
     "command_to_sim", "command_to_kernel", "command_kernel_to_handler", "telemetry_publish",
-    "telemetry_after_command", "telemetry_kernel_to_handler", "answer_to_return"};
+    "telemetry_after_command", "telemetry_wait", "command_to_return"};
 
 static int cmp_i64(const void *a, const void *b)
 {
@@ -152,12 +152,10 @@ void sil_hops_json(FILE *f, const sil_sim_hop_t *sim, int64_t nsim, const sil_ct
 #define ADD(h, a, b) add(v + (int64_t)(h) * nsim, &cnt[h], (a), (b))
         ADD(H_ROUND_TRIP, s->pub_ns, s->done_ns);
         ADD(H_SENSOR_PUBLISH, s->pub_ns, s->sent_ns);
-        ADD(H_TELEMETRY_AFTER_COMMAND, s->cmd_ns, s->tm_ns);
-        ADD(H_ANSWER_TO_RETURN, s->tm_ns > s->cmd_ns ? s->tm_ns : s->cmd_ns, s->done_ns);
-        if (kernel) {
-            ADD(H_COMMAND_KERNEL_TO_HANDLER, s->cmd_kernel_ns, s->cmd_ns);
-            ADD(H_TELEMETRY_KERNEL_TO_HANDLER, s->tm_kernel_ns, s->tm_ns);
-        }
+        if (kernel) ADD(H_TELEMETRY_AFTER_COMMAND, s->cmd_kernel_ns, s->tm_kernel_ns);
+        ADD(H_TELEMETRY_WAIT, 1, 1 + s->tm_wait_ns);
+        ADD(H_ANSWER_TO_RETURN, s->cmd_ns, s->done_ns);
+        if (kernel) ADD(H_COMMAND_KERNEL_TO_HANDLER, s->cmd_kernel_ns, s->cmd_ns);
         if (idx[k] >= 0) {
             const sil_ctl_hop_t *c = &ctl[idx[k]];
             ADD(H_SENSOR_TO_CTL, s->pub_ns, c->recv_ns);

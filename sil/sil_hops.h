@@ -36,7 +36,8 @@ typedef struct {
     int64_t cmd_ns;        /* our command handler entered */
     int64_t tm_kernel_ns;
     int64_t tm_ns;         /* our telemetry handler entered */
-    int64_t done_ns;       /* the wait for the answer returned */
+    int64_t done_ns;       /* the wait for the command returned (the simulator steps on it) */
+    int64_t tm_wait_ns;    /* time waiting for the telemetry after the step (a duration) */
 } sil_sim_hop_t;
 
 /* CLOCK_REALTIME minus CLOCK_MONOTONIC, ns, sampled now (to map recv_utime). */

@@ -42,6 +42,7 @@ import time
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_NONS = 0, 1, 2, 3
 URL = "udpm://239.255.76.67:7667?ttl=0"
+URL_UP = "udpm://239.255.76.67:7668?ttl=0"
 RUN_FILES = ("ticks.csv", "qpos.csv", "run.log.lcm", "run.json")
 # What a run folder may hold and still be replaced: a run's outputs, their temporary files,
 # make's stamp, the metrics the report writes beside them (sil/report/report.py) and the
@@ -175,8 +176,9 @@ def inner(spec):
         return 1
     out = {"setup_error": None, "signal": None, "nodes": {}}
     inproc = spec.get("inproc", False)
-    sim = Node("sil-sim", spec["sim"] + (["--inproc"] if inproc else ["--lcm", URL]))
-    ctl = Node("sil-ctl", spec["ctl"] + ["--lcm", URL])
+    up = ["--lcm-up", URL_UP] if os.environ.get("SIL_EXP_SPLIT") else []
+    sim = Node("sil-sim", spec["sim"] + (["--inproc"] if inproc else ["--lcm", URL] + up))
+    ctl = Node("sil-ctl", spec["ctl"] + ["--lcm", URL] + up)
     nodes = (sim,) if inproc else (sim, ctl)
     for args, what in () if inproc else (
             (["link", "set", "lo", "up"], "bring up lo"),

@@ -5,7 +5,10 @@
  * every tick and writes the run's output folder. Protocol and formats: docs/sil.md.
  *
  * usage: sil-sim SCENARIO.ini [--set section.key=value ...] [--out DIR] [--scene XML]
- *                [--lcm URL | --inproc] [--check] [--quiet] [--out-label DIR] [--hops FILE]
+ *                [--lcm URL [--lcm-up URL] | --inproc] [--check] [--quiet] [--out-label DIR]
+ *                [--hops FILE]
+ * --lcm-up URL: receive the controller's answers there rather than on --lcm (sil-run gives each
+ * direction its own udpm port: no node's receive thread then wakes up for its own datagrams).
  * (--out-label: the folder named in the closing message; sil-run gives the final one)
  * --hops FILE: the controller's per-frame timestamps (sil-ctl --hops FILE), read after the
  * run for run.json "transport_hops_us" (sil/sil_hops.h); removed once read.
@@ -66,7 +69,10 @@ typedef struct {
     sil_push_rt_t push[SIL_MAX_PUSHES];
     sil_rng_t rng;
     /* LCM and the log */
-    lcm_t *lcm;
+    lcm_t *lcm;                         /* the simulator publishes here (config, sensor)    */
+    lcm_t *lcm_rx;                      /* the controller's answers arrive here: lcm, or the
+                                           uplink (--lcm-up) */
+    const char *url_up;
     bool inproc;                        /* the controller node runs in this process (memq) */
     lcm_eventlog_t *log;
     char log_path[512], log_tmp[520];
@@ -105,6 +111,10 @@ typedef struct {
     int64_t rt_offset_ns;
     const char *hops_path;              /* the controller's records (sil-ctl --hops) */
     const sil_ctl_node_t *ctl;          /* --inproc: the controller node, for its records */
+    /* the last tick's rows, formatted while the next round trip is in flight (write_rows) */
+    double row[NCOLS];
+    double *row_qpos;                   /* nq values */
+    bool row_pending;
     sil_ctl_hop_t *ctl_hops;            /* the controller's records, read after the run */
     int64_t n_ctl_hops;
     char error[SIL_ERR_LEN];
@@ -292,17 +302,19 @@ static bool wait_flag(run_t *r, const bool *flag, int64_t deadline_ns)
     /* Poll first, block after SPIN_NS: in lockstep the answer normally comes within tens
      * of microseconds, and a blocked process's wake-up (an idle vCPU's, especially) costs
      * more than the answer itself. Bounded: at most SPIN_NS of polling per wait. */
-    const int64_t spin_end_ns = sil_now_ns() + SPIN_NS;
+    static long long exp_spin = -1;
+    if (exp_spin < 0) exp_spin = getenv("SIL_EXP_SIM_SPIN_NS") ? atoll(getenv("SIL_EXP_SIM_SPIN_NS")) : SPIN_NS;
+    const int64_t spin_end_ns = sil_now_ns() + exp_spin;
     while (!*flag) {
         int64_t now = sil_now_ns();
         int64_t left_ms = (deadline_ns - now) / 1000000;
         if (now >= deadline_ns || g_stop_signal) return false;
         if (left_ms > 100) left_ms = 100; /* a stop signal is seen within 0.1 s */
         if (now < spin_end_ns) {
-            if (lcm_handle_timeout(r->lcm, 0) < 0) return false;
+            if (lcm_handle_timeout(r->lcm_rx, 0) < 0) return false;
             continue;
         }
-        if (lcm_handle_timeout(r->lcm, (int)(left_ms < 1 ? 1 : left_ms)) < 0) return false;
+        if (lcm_handle_timeout(r->lcm_rx, (int)(left_ms < 1 ? 1 : left_ms)) < 0) return false;
     }
     return true;
 }
@@ -530,6 +542,78 @@ static const char *physics_warning_text(const mjData *d)
     return "unknown";
 }
 
+/* Format and write the pending tick's ticks.csv and qpos.csv rows (buffered stdio: no flush
+   per tick). Called just after the next sensor frame is published, so that the formatting
+   overlaps the controller's turn, and once after the loop. */
+static void write_rows(run_t *r, FILE *ticks, FILE *qpos)
+{
+    if (!r->row_pending) return;
+    for (int c = 0; c < NCOLS; c++) csv_num(ticks, r->row[c], c == 0);
+    fputc('\n', ticks);
+    csv_num(qpos, r->row[COL_t_s], true);
+    for (int j = 0; j < r->sim.m->nq; j++) csv_num(qpos, r->row_qpos[j], false);
+    fputc('\n', qpos);
+    r->row_pending = false;
+}
+
+/* Wait for the answers to frame k (*flag: got_cmd or got_tm) until the lockstep deadline;
+   false (and the run failed) if they do not come. */
+static bool wait_answer(run_t *r, const bool *flag, int64_t k, int64_t deadline)
+{
+    char msg[SIL_ERR_LEN];
+    if (wait_flag(r, flag, deadline)) return true;
+    if (stopped(r, k)) return false;
+    r->n_missed++;
+    snprintf(msg, sizeof msg, "lockstep timeout: no %s answering sensor frame %lld "
+             "(t = %.2f s) within %g s; the controller stopped answering",
+             !r->got_cmd && !r->got_tm ? "command or telemetry"
+             : !r->got_cmd ? "command" : "telemetry",
+             (long long)k, (double)k * TICK_S, r->sc.timeout_s);
+    fail_ctl(r, 1, msg);
+    return false;
+}
+
+/* The telemetry answering frame k (normally queued already: the controller publishes it just
+   after the command) into the pending row; false if it does not come. */
+static bool take_telemetry(run_t *r, int64_t k, int64_t deadline)
+{
+    double *row = r->row;
+    const sil_telemetry_t *tm = &r->tm;
+    int64_t t0 = sil_now_ns();
+    bool ok = wait_answer(r, &r->got_tm, k, deadline);
+    int64_t t1 = sil_now_ns();
+    r->ns_lcm += t1 - t0;
+    if (r->hops) r->hops[k].tm_wait_ns = t1 - t0;
+    if (!ok) return false;
+    row[COL_zmp_x_m] = tm->zmp_m[0];
+    row[COL_zmp_y_m] = tm->zmp_m[1];
+    row[COL_pog_x_m] = tm->pog_m[0];
+    row[COL_pog_y_m] = tm->pog_m[1];
+    row[COL_dz_x_m] = tm->dead_zone_m[0];
+    row[COL_dz_y_m] = tm->dead_zone_m[1];
+    row[COL_fc_raw_x_n] = tm->contact_force_raw_n[0];
+    row[COL_fc_raw_y_n] = tm->contact_force_raw_n[1];
+    row[COL_fc_x_n] = tm->contact_force_n[0];
+    row[COL_fc_y_n] = tm->contact_force_n[1];
+    row[COL_feed_x] = tm->feed[0];
+    row[COL_feed_y] = tm->feed[1];
+    row[COL_cpg_x] = tm->cpg_out[0];
+    row[COL_cpg_y] = tm->cpg_out[1];
+    row[COL_pelvis_dx_m] = tm->pelvis_shift_m[0];
+    row[COL_pelvis_dy_m] = tm->pelvis_shift_m[1];
+    row[COL_hip_dpitch_rad] = tm->hip_offset_rad[0];
+    row[COL_hip_droll_rad] = tm->hip_offset_rad[1];
+    row[COL_pulse_phase_x] = tm->pulse_phase[0];
+    row[COL_pulse_phase_y] = tm->pulse_phase[1];
+    row[COL_posture_phase] = tm->posture_phase;
+    row[COL_support] = tm->support;
+    row[COL_ctl_com_x_m] = tm->com_m[0];
+    row[COL_ctl_com_y_m] = tm->com_m[1];
+    row[COL_ctl_com_z_m] = tm->com_m[2];
+    r->row_pending = true;
+    return true;
+}
+
 static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
 {
     const mjModel *m = r->sim.m;
@@ -545,8 +629,8 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
     for (int64_t k = 0; k < r->ticks_planned; k++) {
         ctl_sensors_t s;
         sil_sensor_t out;
-        double row[NCOLS], rpy[3], com[3], cop[2], fz = 0.0, fpush[3];
-        int64_t t0, t1, t2;
+        double *row = r->row, rpy[3], com[3], cop[2], fz = 0.0, fpush[3];
+        int64_t t0, t1, t2, tw, deadline;
         int mode = CTL_MODE_DOUBLE;
         if (stopped(r, k)) return;
         r->log_ts_us = k * SIL_TICK_US;
@@ -577,23 +661,15 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
         lcm_publish(r->lcm, SIL_CH_SENSOR, buf, (unsigned)enc_len);
         if (r->hops) r->hops[k].sent_ns = sil_now_ns();
         log_event(r, SIL_CH_SENSOR, buf, enc_len);
-        {
-            int64_t deadline = t1 + (int64_t)(r->sc.timeout_s * 1e9);
-            (void)(wait_flag(r, &r->got_cmd, deadline) && wait_flag(r, &r->got_tm, deadline));
-            if (!(r->got_cmd && r->got_tm) && stopped(r, k)) return;
-            if (!(r->got_cmd && r->got_tm)) {
-                r->n_missed++;
-                snprintf(msg, sizeof msg, "lockstep timeout: no %s answering sensor frame %lld "
-                         "(t = %.2f s) within %g s; the controller stopped answering",
-                         !r->got_cmd && !r->got_tm ? "command or telemetry"
-                         : !r->got_cmd ? "command" : "telemetry",
-                         (long long)k, (double)k * TICK_S, r->sc.timeout_s);
-                fail_ctl(r, 1, msg);
-                return;
-            }
-        }
+        /* while the controller works: the previous tick's rows (bench time, not transport) */
+        tw = sil_now_ns();
+        write_rows(r, ticks, qpos);
+        tw = sil_now_ns() - tw;
+        /* the command; the telemetry is taken after the physics step (take_telemetry) */
+        deadline = t1 + (int64_t)(r->sc.timeout_s * 1e9);
+        if (!wait_answer(r, &r->got_cmd, k, deadline)) return;
         t2 = sil_now_ns();
-        r->ns_lcm += t2 - t1;
+        r->ns_lcm += t2 - t1 - tw;
         if (r->hops) r->hops[k].done_ns = t2;
         /* controller status */
         {
@@ -649,49 +725,24 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
             row[COL_rfoot_y_m] = pr[1];
             row[COL_rfoot_z_m] = pr[2];
         }
-        {
-            const sil_telemetry_t *tm = &r->tm;
-            row[COL_zmp_x_m] = tm->zmp_m[0];
-            row[COL_zmp_y_m] = tm->zmp_m[1];
-            row[COL_pog_x_m] = tm->pog_m[0];
-            row[COL_pog_y_m] = tm->pog_m[1];
-            row[COL_dz_x_m] = tm->dead_zone_m[0];
-            row[COL_dz_y_m] = tm->dead_zone_m[1];
-            row[COL_fc_raw_x_n] = tm->contact_force_raw_n[0];
-            row[COL_fc_raw_y_n] = tm->contact_force_raw_n[1];
-            row[COL_fc_x_n] = tm->contact_force_n[0];
-            row[COL_fc_y_n] = tm->contact_force_n[1];
-            row[COL_feed_x] = tm->feed[0];
-            row[COL_feed_y] = tm->feed[1];
-            row[COL_cpg_x] = tm->cpg_out[0];
-            row[COL_cpg_y] = tm->cpg_out[1];
-            row[COL_pelvis_dx_m] = tm->pelvis_shift_m[0];
-            row[COL_pelvis_dy_m] = tm->pelvis_shift_m[1];
-            row[COL_hip_dpitch_rad] = tm->hip_offset_rad[0];
-            row[COL_hip_droll_rad] = tm->hip_offset_rad[1];
-            row[COL_pulse_phase_x] = tm->pulse_phase[0];
-            row[COL_pulse_phase_y] = tm->pulse_phase[1];
-            row[COL_posture_phase] = tm->posture_phase;
-            row[COL_support] = tm->support;
-            row[COL_ctl_com_x_m] = tm->com_m[0];
-            row[COL_ctl_com_y_m] = tm->com_m[1];
-            row[COL_ctl_com_z_m] = tm->com_m[2];
-        }
         row[COL_mode_request] = mode;
         row[COL_imu_roll_rad] = s.torso_angle_rad[0];
         row[COL_imu_pitch_rad] = s.torso_angle_rad[1];
-        for (int c = 0; c < NCOLS; c++) csv_num(ticks, row[c], c == 0);
-        fputc('\n', ticks);
-        csv_num(qpos, row[COL_t_s], true);
-        for (int j = 0; j < m->nq; j++) csv_num(qpos, d->qpos[j], false);
-        fputc('\n', qpos);
+        memcpy(r->row_qpos, d->qpos, (size_t)m->nq * sizeof *d->qpos);
         detect(r, k, row);
         r->ticks_done = k + 1;
-        if (r->fell && r->sc.stop_on_fall) break;
-        /* advance 10 ms */
+        if (r->fell && r->sc.stop_on_fall) {
+            (void)take_telemetry(r, k, deadline);
+            break;
+        }
+        /* advance 10 ms: on the command alone, the telemetry only fills the row */
         t0 = sil_now_ns();
         nao_sim_step_tick(&r->sim);
         r->ns_physics += sil_now_ns() - t0;
+        if (!take_telemetry(r, k, deadline)) {
+            r->ticks_done = k; /* its row is incomplete: not written */
+            return;
+        }
         /* MuJoCo resets the state by itself on a bad qpos/qvel/qacc and drops contacts or
            constraints when its buffers are full: either would silently falsify the run */
         if (physics_warnings(d) > r->physics_warnings) {
@@ -843,7 +894,8 @@ static void write_run_json(run_t *r, FILE *f)
 static int usage(void)
 {
     fprintf(stderr, "usage: sil-sim SCENARIO.ini [--set section.key=value ...] [--out DIR] "
-                    "[--scene XML] [--lcm URL | --inproc] [--check] [--quiet] [--out-label DIR] [--hops FILE]\n");
+                    "[--scene XML] [--lcm URL [--lcm-up URL] | --inproc] [--check] [--quiet] [--out-label DIR] "
+                    "[--hops FILE]\n");
     return 2;
 }
 
@@ -888,10 +940,15 @@ int main(int argc, char **argv)
         else if (strcmp(argv[i], "--quiet") == 0) r.quiet = true;
         else if (strcmp(argv[i], "--out-label") == 0 && i + 1 < argc) r.out_label = argv[++i];
         else if (strcmp(argv[i], "--hops") == 0 && i + 1 < argc) r.hops_path = argv[++i];
+        else if (strcmp(argv[i], "--lcm-up") == 0 && i + 1 < argc) r.url_up = argv[++i];
         else if (argv[i][0] == '-' || path) return usage();
         else path = argv[i];
     }
     if (!path) return usage();
+    if (r.inproc && r.url_up) {
+        fprintf(stderr, "sil-sim: --inproc and --lcm-up: give one\n");
+        return 2;
+    }
     if (r.inproc && lcm_set) {
         fprintf(stderr, "sil-sim: --inproc and --lcm: give one (--inproc uses memq://)\n");
         return 2;
@@ -941,7 +998,8 @@ int main(int argc, char **argv)
     sil_rng_init(&r.rng, r.sc.noise_seed);
     r.run_id = (int64_t)sil_scenario_hash(&r.sc);
     r.ticks_planned = sil_ticks_of(r.sc.duration_s);
-    if (sil_netns_check(r.url, err, sizeof err) != 0) {
+    if (sil_netns_check(r.url, err, sizeof err) != 0 ||
+        (r.url_up && sil_netns_check(r.url_up, err, sizeof err) != 0)) {
         fprintf(stderr, "sil-sim: %s\n", err);
         nao_sim_close(&r.sim);
         return 1;
@@ -972,9 +1030,11 @@ int main(int argc, char **argv)
     fputc('\n', fticks.f);
     qpos_header(r.sim.m, fqpos.f);
     r.lcm = lcm_create(r.url);
-    if (!r.lcm) {
+    r.lcm_rx = r.url_up && r.lcm ? lcm_create(r.url_up) : r.lcm;
+    if (!r.lcm || !r.lcm_rx) {
         fprintf(stderr, "sil-sim: cannot open LCM at %s (inside the bench's network namespace? "
-                        "see docs/sil.md)\n", r.url);
+                        "see docs/sil.md)\n", r.lcm ? r.url_up : r.url);
+        if (r.lcm) lcm_destroy(r.lcm);
         sil_afile_abort(&fticks);
         sil_afile_abort(&fqpos);
         lcm_eventlog_destroy(r.log);
@@ -991,10 +1051,10 @@ int main(int argc, char **argv)
         sigaction(SIGTERM, &sa, NULL);
         sigaction(SIGHUP, &sa, NULL);
     }
-    lcm_subscribe(r.lcm, SIL_CH_COMMAND, raw_command, &r);
-    lcm_subscribe(r.lcm, SIL_CH_TELEMETRY, raw_telemetry, &r);
-    lcm_subscribe(r.lcm, SIL_CH_READY, raw_ready, &r);
-    lcm_subscribe(r.lcm, SIL_CH_STATS, raw_stats, &r);
+    lcm_subscribe(r.lcm_rx, SIL_CH_COMMAND, raw_command, &r);
+    lcm_subscribe(r.lcm_rx, SIL_CH_TELEMETRY, raw_telemetry, &r);
+    lcm_subscribe(r.lcm_rx, SIL_CH_READY, raw_ready, &r);
+    lcm_subscribe(r.lcm_rx, SIL_CH_STATS, raw_stats, &r);
     if (r.inproc) {
         static sil_ctl_node_t ctl; /* large (the controller state): static storage */
         sil_ctl_node_attach(&ctl, r.lcm, true, true);
@@ -1002,12 +1062,18 @@ int main(int argc, char **argv)
     }
     r.rt_offset_ns = sil_realtime_offset_ns();
     r.hops = r.ticks_planned > 0 ? calloc((size_t)r.ticks_planned, sizeof *r.hops) : NULL;
+    r.row_qpos = calloc((size_t)(r.sim.m->nq > 0 ? r.sim.m->nq : 1), sizeof *r.row_qpos);
+    if (!r.row_qpos) {
+        fprintf(stderr, "sil-sim: out of memory\n");
+        return 1;
+    }
     mjcb_time = mj_clock_us;
     if (handshake(&r)) {
         int64_t t0 = sil_now_ns(), c0 = sil_cpu_ns();
         r.ns_startup = t0 - r.ns_total_start;
         for (int i = 0; i < mjNTIMER; i++) r.sim.d->timer[i].duration = 0, r.sim.d->timer[i].number = 0;
         run_loop(&r, fticks.f, fqpos.f);
+        write_rows(&r, fticks.f, fqpos.f);
         r.ns_loop = sil_now_ns() - t0;
         for (int i = 0; i < mjNTIMER; i++) r.mj_us[i] = r.sim.d->timer[i].duration;
         r.mj_steps = r.sim.d->timer[mjTIMER_STEP].number;
@@ -1022,6 +1088,7 @@ int main(int argc, char **argv)
         if (r.n_ctl_hops < 0) r.n_ctl_hops = 0;
         remove(r.hops_path);
     }
+    if (r.lcm_rx != r.lcm) lcm_destroy(r.lcm_rx);
     lcm_destroy(r.lcm);
     lcm_eventlog_destroy(r.log);
     r.log = NULL;
