@@ -20,8 +20,6 @@
 #include "sil_msg.h"
 #include "sil_util.h"
 
-#define CTL_SPIN_NS 2000000 /* 2 ms */
-
 static void sil_ctl_close(sil_ctl_node_t *n)
 {
     if (n->lcm_tx && n->lcm_tx != n->lcm) lcm_destroy(n->lcm_tx);
@@ -70,7 +68,6 @@ int main(int argc, char **argv)
         return 1;
     }
     sil_ctl_node_attach(&n, n.lcm, n.quiet, false);
-    long long exp_spin = getenv("SIL_EXP_CTL_SPIN_NS") ? atoll(getenv("SIL_EXP_CTL_SPIN_NS")) : CTL_SPIN_NS;
     if (url_up) {
         n.lcm_tx = lcm_create(url_up); /* publish only: LCM opens no receive socket for it */
         if (!n.lcm_tx) {
@@ -81,9 +78,9 @@ int main(int argc, char **argv)
     }
     n.hops_path = hops_path;
     while (!n.done) {
-        /* Poll for CTL_SPIN_NS after the last message, then block: in lockstep the next
-         * frame follows within a physics step, and waking a blocked process costs more. */
-        int rc = lcm_handle_timeout(n.lcm, (sil_now_ns() - n.last_msg_ns < exp_spin) ? 0 : 100);
+        /* Block until a message is queued (no polling: docs/sil.md "Round trip"); wake up at
+         * least every 0.1 s for the timeouts below. */
+        int rc = lcm_handle_timeout(n.lcm, 100);
         double quiet_s = (double)(sil_now_ns() - n.last_msg_ns) * 1e-9;
         if (rc < 0) {
             fprintf(stderr, "sil-ctl: LCM error while waiting for messages\n");

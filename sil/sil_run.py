@@ -42,7 +42,7 @@ import time
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_NONS = 0, 1, 2, 3
 URL = "udpm://239.255.76.67:7667?ttl=0"
-URL_UP = "udpm://239.255.76.67:7668?ttl=0"
+URL_UP = "udpm://239.255.76.67:7668?ttl=0"  # the controller's answers (sil-sim/sil-ctl --lcm-up)
 RUN_FILES = ("ticks.csv", "qpos.csv", "run.log.lcm", "run.json")
 # What a run folder may hold and still be replaced: a run's outputs, their temporary files,
 # make's stamp, the metrics the report writes beside them (sil/report/report.py) and the
@@ -176,7 +176,9 @@ def inner(spec):
         return 1
     out = {"setup_error": None, "signal": None, "nodes": {}}
     inproc = spec.get("inproc", False)
-    up = ["--lcm-up", URL_UP] if os.environ.get("SIL_EXP_SPLIT") else []
+    # one port per direction (the answers on URL_UP), so that no node's LCM receive thread
+    # wakes up for the datagrams it sent itself; a SIL_CTL controller gets the one URL
+    up = ["--lcm-up", URL_UP] if spec["split"] else []
     sim = Node("sil-sim", spec["sim"] + (["--inproc"] if inproc else ["--lcm", URL] + up))
     ctl = Node("sil-ctl", spec["ctl"] + ["--lcm", URL] + up)
     nodes = (sim,) if inproc else (sim, ctl)
@@ -452,7 +454,7 @@ def outer(argv):
     hops = os.path.join(tmp, HOPS_FILE)
     hops_args = ["--hops", hops] if not inproc and not os.environ.get("SIL_CTL") else []
     spec = {"ip": ip, "ctl": ctl_argv + hops_args, "timeout_s": timeout_s, "report_fd": wfd,
-            "inproc": inproc, "sim": [sim_bin, scenario] + set_args + ["--out", tmp, "--out-label",
+            "inproc": inproc, "split": not os.environ.get("SIL_CTL"), "sim": [sim_bin, scenario] + set_args + ["--out", tmp, "--out-label",
                                                                       out, "--scene", scene] + hops_args}
     rep = None
     if not stop:

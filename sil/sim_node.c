@@ -294,27 +294,19 @@ static void publish_config(run_t *r, int8_t op, bool log)
     if (log) log_event(r, SIL_CH_CONFIG, buf, len);
 }
 
-#define SPIN_NS 2000000 /* 2 ms of polling before blocking (see wait_flag) */
-
-/* Handle LCM messages until *flag is set or the deadline passes (returns false then). */
+/* Handle LCM messages until *flag is set or the deadline passes (returns false then).
+ * Blocks in lcm_handle_timeout (select on LCM's notify pipe) until a message is queued: no
+ * polling. Measured against polling for up to 2 ms (docs/sil.md "Round trip"): blocking is
+ * faster on this 2-core host, idle or loaded, because a polling node holds a core that the
+ * other node's LCM receive thread needs. */
 static bool wait_flag(run_t *r, const bool *flag, int64_t deadline_ns)
 {
-    /* Poll first, block after SPIN_NS: in lockstep the answer normally comes within tens
-     * of microseconds, and a blocked process's wake-up (an idle vCPU's, especially) costs
-     * more than the answer itself. Bounded: at most SPIN_NS of polling per wait. */
-    static long long exp_spin = -1;
-    if (exp_spin < 0) exp_spin = getenv("SIL_EXP_SIM_SPIN_NS") ? atoll(getenv("SIL_EXP_SIM_SPIN_NS")) : SPIN_NS;
-    const int64_t spin_end_ns = sil_now_ns() + exp_spin;
     while (!*flag) {
-        int64_t now = sil_now_ns();
-        int64_t left_ms = (deadline_ns - now) / 1000000;
+        int64_t now = sil_now_ns(), left_ms;
         if (now >= deadline_ns || g_stop_signal) return false;
-        if (left_ms > 100) left_ms = 100; /* a stop signal is seen within 0.1 s */
-        if (now < spin_end_ns) {
-            if (lcm_handle_timeout(r->lcm_rx, 0) < 0) return false;
-            continue;
-        }
-        if (lcm_handle_timeout(r->lcm_rx, (int)(left_ms < 1 ? 1 : left_ms)) < 0) return false;
+        left_ms = (deadline_ns - now + 999999) / 1000000;
+        if (left_ms > 100) left_ms = 100; /* a stop signal is seen within 0.1 s at worst */
+        if (lcm_handle_timeout(r->lcm_rx, (int)left_ms) < 0) return false;
     }
     return true;
 }
@@ -795,6 +787,9 @@ static void write_run_json(run_t *r, FILE *f)
     sil_json_str(f, r->scene);
     fputs(",\n  \"lcm_url\": ", f);
     sil_json_str(f, r->url);
+    fputs(",\n  \"lcm_url_up\": ", f); /* where the answers came (--lcm-up), null: lcm_url */
+    if (r->url_up) sil_json_str(f, r->url_up);
+    else fputs("null", f);
     fputs(",\n  \"transport\": ", f);
     sil_json_str(f, r->inproc ? "inproc" : "udpm");
     fprintf(f, ",\n  \"run_id\": \"%016llx\",\n  \"tick_s\": 0.01,\n  \"ticks\": %lld,\n"
