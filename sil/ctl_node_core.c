@@ -12,6 +12,18 @@
 
 typedef sil_ctl_node_t node_t;
 
+/* Encode into a stack buffer and publish: lcm-gen's TYPE_publish() mallocs a buffer per
+   message. A message larger than the buffer (none is) goes through TYPE_publish(). */
+#define PUBLISH(lcm, ch, type, msg)                                                         \
+    do {                                                                                    \
+        uint8_t buf_[1024];                                                                 \
+        int len_ = type##_encoded_size(msg);                                                \
+        if (len_ > 0 && len_ <= (int)sizeof buf_ && type##_encode(buf_, 0, len_, msg) == len_) \
+            lcm_publish(lcm, ch, buf_, (unsigned)len_);                                     \
+        else                                                                                \
+            type##_publish(lcm, ch, msg);                                                   \
+    } while (0)
+
 static void on_sensor(const lcm_recv_buf_t *rb, const sil_sensor_t *msg, node_t *n, int64_t t0)
 {
     sil_command_t cmd;
@@ -28,9 +40,9 @@ static void on_sensor(const lcm_recv_buf_t *rb, const sil_sensor_t *msg, node_t 
     st = sil_ctl_tick(&n->params, &n->state, msg, &cmd, &tm, &step_ns);
     /* the command first: the simulator steps on it; the telemetry only fills its log row */
     hop.cmd_pub_ns = sil_now_ns();
-    sil_command_t_publish(n->lcm_tx, SIL_CH_COMMAND, &cmd);
+    PUBLISH(n->lcm_tx, SIL_CH_COMMAND, sil_command_t, &cmd);
     hop.cmd_sent_ns = sil_now_ns();
-    sil_telemetry_t_publish(n->lcm_tx, SIL_CH_TELEMETRY, &tm);
+    PUBLISH(n->lcm_tx, SIL_CH_TELEMETRY, sil_telemetry_t, &tm);
     hop.tm_sent_ns = sil_now_ns();
     hop.seq = msg->seq;
     hop.kernel_ns = sil_kernel_stamp_ns(rb->recv_utime, n->rt_offset_ns);

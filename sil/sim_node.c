@@ -1021,6 +1021,14 @@ int main(int argc, char **argv)
         sil_afile_abort(&fqpos);
         return 2;
     }
+    {
+        /* 1 MiB stdio buffers: the outputs go to the page cache in a few large writes, not a
+           4 KiB write() every other tick in the loop (none is flushed per tick) */
+        static char bticks[1 << 20], bqpos[1 << 20], blog[1 << 20];
+        setvbuf(fticks.f, bticks, _IOFBF, sizeof bticks);
+        setvbuf(fqpos.f, bqpos, _IOFBF, sizeof bqpos);
+        setvbuf(r.log->f, blog, _IOFBF, sizeof blog);
+    }
     for (int c = 0; c < NCOLS; c++) fprintf(fticks.f, "%s%s", c ? "," : "", col_names[c]);
     fputc('\n', fticks.f);
     qpos_header(r.sim.m, fqpos.f);
