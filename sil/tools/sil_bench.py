@@ -4,7 +4,9 @@ modes (two processes over LCM udpm in a private namespace; one process over memq
 on both plants (webots, the default, and motor), with the per-tick split: physics (MuJoCo
 steps and the sensor emulation), transport (round trip minus ctl_step), ctl_step, and MuJoCo's
 own stage timers. Writes OUT/<plant>_<mode>/ (each a run folder) and OUT/bench.json; prints
-one row per case and the load average while measuring.
+one row per case, the udpm round trip hop by hop (run.json transport_hops_us, median and 99th
+percentile over the run's ticks; docs/sil.md "Round trip"), and the load average while
+measuring.
 
 usage: sil_bench.py [--out build/sil-bench] [--duration-s 10] [--repeat N]
 Environment: SIL_BIN_DIR, SIL_SCENE (as sil-run). Debian's python3, standard library only.
@@ -35,7 +37,33 @@ def run_case(out, plant, mode, duration_s):
     return {"plant": plant, "mode": mode, "real_time_factor": j["real_time_factor"],
             "loop_s": w["loop"], "physics_us_per_tick": us(w["physics"]),
             "transport_us_per_tick": us(w["lcm"]), "ctl_step_us_per_tick": us(w["controller"]),
-            "bench_us_per_tick": us(w["bench"]), "mujoco_us_per_tick": j["physics_us_per_tick"]}
+            "bench_us_per_tick": us(w["bench"]), "mujoco_us_per_tick": j["physics_us_per_tick"],
+            "transport_hops_us": j.get("transport_hops_us")}
+
+
+# The udpm round trip in the order a tick runs: (label, hop, its split, the sender's sendmsg).
+HOPS = [("sensor sim->ctl", "sensor_to_ctl", ("sensor_to_kernel", "sensor_kernel_to_handler"), "sensor_publish"),
+        ("ctl node (incl. ctl_step)", "ctl_handler_to_publish", None, "ctl_step"),
+        ("command ctl->sim", "command_to_sim", ("command_to_kernel", "command_kernel_to_handler"), "command_publish"),
+        ("sim wakes", "command_to_return", None, None),
+        ("telemetry wait after the step", "telemetry_wait", None, None)]
+
+
+def hop_lines(h):
+    """The round trip's hops, p50 (p99) in us, one line per hop."""
+    def f(name):
+        v = h.get(name)
+        return "%.0f (%.0f)" % (v["p50"], v["p99"]) if v else "-"
+    out = ["round trip %s us, p50 (p99) over the run's ticks:" % f("round_trip")]
+    for label, name, split, extra in HOPS:
+        more = ""
+        if split:
+            more = "= to the receiver's socket %s + LCM receive thread to our handler %s; sender " \
+                   "in sendmsg %s" % (f(split[0]), f(split[1]), f(extra))
+        elif extra:
+            more = "ctl_step %s" % f(extra)
+        out.append("%-30s %-12s %s" % (label, f(name), more))
+    return out
 
 
 def main():
@@ -69,6 +97,9 @@ def main():
                   r["transport_us_per_tick"], r["ctl_step_us_per_tick"], r["bench_us_per_tick"],
                   m["step"], m["collision"], m["make_constraints"], m["constraint_solve"],
                   m["kinematics"] + m["inertia"], m["velocity"], m["steps_per_tick"]))
+        if r["mode"] == "udpm" and r.get("transport_hops_us"):
+            for line in hop_lines(r["transport_hops_us"]):
+                print("      " + line)
     print("sil-bench: machine load average (1 min) %.2f before, %.2f after, on %d cores"
           % (load0, load1, os.cpu_count() or 1))
     tmp = os.path.join(a.out, "bench.json.tmp")
