@@ -549,7 +549,8 @@ def plant_section(sil_dir):
 
 # run.json fields that are wall-clock measurements or transport details: not figure inputs
 _NOT_FIGURE_INPUTS = ("real_time_factor", "cpu_real_time_factor", "wall_time_s", "cpu_time_s",
-                      "physics_us_per_tick", "transport", "lcm_url", "nodes")
+                      "physics_us_per_tick", "transport_hops_us", "transport", "lcm_url",
+                      "lcm_url_up", "nodes")
 _FIG_JOBS = []  # callables run by the pool's forked workers (inherited, never pickled)
 
 
