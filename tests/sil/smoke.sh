@@ -55,6 +55,29 @@ check(run["fell"] is False, "the robot fell in the smoke test")
 q = list(csv.reader(open(d + "/qpos.csv")))
 check(len(q) == 301 and all(math.isfinite(float(v)) for v in q[-1]), "qpos.csv")
 PY
+# the round trip's hops (run.json transport_hops_us): every tick measured in both nodes (the
+# controller's records reach the simulator: sil-ctl --hops in the udpm run, the in-process
+# node in the other), and per tick the hops add up to the round trip (one clock, the records
+# matched to the right ticks): sensor sim->ctl + ctl node + command ctl->sim + sim wakes
+$py - "$out/a" "$out/b" <<'PY' || exit 1
+import json, sys
+for d, kernel in ((sys.argv[1], True), (sys.argv[2], False)):
+    run = json.load(open(d + "/run.json"))
+    h = run["transport_hops_us"]
+    parts = ("sensor_to_ctl", "ctl_handler_to_publish", "command_to_sim", "command_to_return")
+    for k in ("round_trip",) + parts + ("ctl_step", "telemetry_wait"):
+        if not h.get(k) or h[k]["n"] != 300 or not (0 <= h[k]["min"] <= h[k]["p50"] <= h[k]["p99"] <= h[k]["max"]):
+            print("smoke: %s: transport_hops_us.%s is %s" % (d, k, h.get(k))); sys.exit(1)
+    total = sum(h[k]["mean"] for k in parts)
+    if abs(total - h["round_trip"]["mean"]) > 1e-3 * h["round_trip"]["mean"]:
+        print("smoke: %s: the hops add up to %.3f us, the round trip is %.3f us" % (d, total, h["round_trip"]["mean"]))
+        sys.exit(1)
+    # ctl_step: the controller's per-frame figure and its stats message's sum agree
+    if abs(h["ctl_step"]["mean"] * 300 - run["wall_time_s"]["controller"] * 1e6) > 1.0:
+        print("smoke: %s: ctl_step per frame and in total disagree" % d); sys.exit(1)
+    if (h.get("sensor_to_kernel") is not None) != kernel:
+        print("smoke: %s: kernel receive stamps %s" % (d, "missing" if kernel else "in a memq run")); sys.exit(1)
+PY
 # sensor noise: a seed gives the same run, another seed another one; the noise on the IMU
 # angle has the configured sigma (the noise-free IMU angle equals the true torso angle)
 for r in c d e; do
