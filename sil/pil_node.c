@@ -46,7 +46,8 @@
 #include "sil_util.h"
 #include "wire.h"
 
-#define PIL_SPIN_NS 2000000 /* as sil-ctl: poll 2 ms after the last message, then block */
+#define PIL_SPIN_NS 2000000 /* poll 2 ms after the last message, then block (sil-ctl now blocks
+                               at once: docs/sil.md "Round trip"; not re-measured for sil-pil) */
 #define PIL_MAX_QEMU_ARGS 16
 
 typedef struct {
