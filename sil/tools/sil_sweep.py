@@ -17,7 +17,8 @@ backward-swing-difference heat maps), runs/<key>.json (one finished run each: th
 makes a rerun skip what is done). Each run is keyed by the hash of its full resolved scenario
 (`sil-sim --check`, run --jobs at a time for the starting runs and by the worker for
 the bisection's further runs) and the build (both nodes and the model files). Runs go to a local thread
-pool (one sil-run each, each in its own network namespace) over every core by default, or to
+pool (one sil-run each, in-process over memq:// by default, or with --transport udpm as two
+processes in its own network namespace; both give the same results) over every core, or to
 a Dask distributed cluster with --scheduler. Exit status: 0 done; 1 a run failed (the others
 are kept); 2 bad input (the message names FILE:LINE), nothing run.
 """
@@ -408,7 +409,9 @@ def survives(resolved, m):
 class Runner:
     """Submits jobs to a local thread pool or a Dask cluster; answers from the cache first."""
 
-    def __init__(self, out, jobs, scheduler, keep_runs, build, progress_total, progress, retries=1):
+    def __init__(self, out, jobs, scheduler, keep_runs, build, progress_total, progress, retries=1,
+                 inproc=True):
+        self.inproc = inproc
         self.out, self.keep, self.build, self.retries = out, keep_runs, build, retries
         self.tries = {}
         self.cache_dir = os.path.join(out, "runs")
@@ -457,7 +460,7 @@ class Runner:
             return c
         keep = os.path.join(self.out, "run_dirs") if self.keep else None
         spec = {"key": job["key"], "scenario": job["scenario"], "sets": job["sets"],
-                "check": job["key"] is None, "keep_root": keep}
+                "check": job["key"] is None, "keep_root": keep, "inproc": self.inproc}
         self._submit(spec, job, tag)
         return None
 
@@ -922,6 +925,9 @@ def main(argv=None):
                     help="run a failed run (bench failure, not a fall) again up to N times (default 1)")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="one more [set] key for every run (e.g. model.profile=motor)")
+    ap.add_argument("--transport", choices=("inproc", "udpm"), default="inproc",
+                    help="each run in one process over memq:// (default; the same results, "
+                         "docs/sil.md) or as two processes over udpm in its own network namespace")
     ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     if a.jobs < 1:
@@ -956,7 +962,8 @@ def main(argv=None):
         else:
             total = len(points) * len(sweep.controllers)
         runner = Runner(out, a.jobs, a.scheduler, a.keep_runs, build, total,
-                        not a.no_progress and sys.stderr.isatty(), max(0, a.retries))
+                        not a.no_progress and sys.stderr.isatty(), max(0, a.retries),
+                        inproc=a.transport == "inproc")
     except SweepError as e:
         sys.stderr.write("%s\n" % e)
         return 2

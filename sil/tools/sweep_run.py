@@ -103,6 +103,8 @@ def run_job(job):
            os.path.join(ROOT, job["scenario"]), "--out", out]
     for s in job["sets"]:
         cmd += ["--set", s]
+    if job.get("inproc", True):
+        cmd.append("--inproc")
     try:
         p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                            universal_newlines=True)

@@ -1,6 +1,7 @@
 #!/bin/sh
 # sil-sweep (sil/tools/sil_sweep.py): a tiny threshold sweep (tests/sweep/tiny.sweep, motor
-# plant, 3.5 s runs) on the local pool with 1 and 2 workers and through a Dask cluster of one
+# plant, 3.5 s runs) on the local pool with 2 workers in-process, 1 worker over udpm (each run
+# in its own namespace), and through a Dask cluster of one
 # scheduler and two workers on 127.0.0.1 (started and stopped here); results.csv must be the
 # same bytes each time, a rerun must run nothing, a [cases] sweep (tests/sweep/cases.sweep) must
 # tabulate its cases, the thresholds must bracket, and bad sweep
@@ -77,6 +78,12 @@ cmp "$OUT/pool2/results.csv" "$OUT/dask/results.csv" || fail "results.csv differ
 cmp "$OUT/pool2/thresholds.csv" "$OUT/dask/thresholds.csv" || fail "thresholds.csv differs"
 n=$(ls "$OUT/dask/runs"/*.json | wc -l); [ "$n" = 4 ] || fail "Dask cache holds $n runs, not 4"
 
+# one worker, each run as two processes over udpm in its own namespace: the same results
+$SW tests/sweep/tiny.sweep --out "$OUT/udpm1" --jobs 1 --transport udpm > "$OUT/udpm1.log" 2>&1 \
+  || { cat "$OUT/udpm1.log"; fail "udpm sweep"; }
+grep -q "4 runs (4 run now" "$OUT/udpm1.log" || { cat "$OUT/udpm1.log"; fail "udpm run count"; }
+cmp "$OUT/pool2/results.csv" "$OUT/udpm1/results.csv" || fail "results.csv differs between in-process and udpm runs"
+
 # [cases]: one point per case, each with and without the CPG, the verdict table per case
 $SW tests/sweep/cases.sweep --out "$OUT/cases" --jobs 2 > "$OUT/cases.log" 2>&1 || { cat "$OUT/cases.log"; fail "cases sweep"; }
 grep -q "4 runs (4 run now" "$OUT/cases.log" || { cat "$OUT/cases.log"; fail "cases run count"; }
@@ -111,4 +118,4 @@ bad case_dup "${C}a = push.force_n = 1 0 0\nb = push.ramp_s = 0\na = push.force_
 bad case_syntax "${C}a = push.force_n = 1 0 0, push.ramp_s\n" "4: case a: expected key = value"
 bad case_value "${C}a = push.force_n = 1 0 0\nb = push.duration_s = -1\n" '5: '
 bad case_clash '[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[set]\npush.ramp_s = 0\n[cases]\na = push.ramp_s = 0.1\n' '6: case a sets push.ramp_s, which line 4'
-echo "sweep.sh: ok (pool and Dask give the same results.csv; rerun runs nothing; bad files name FILE:LINE)"
+echo "sweep.sh: ok (pool, udpm and Dask give the same results.csv; rerun runs nothing; bad files name FILE:LINE)"
