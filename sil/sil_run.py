@@ -42,12 +42,14 @@ import time
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_NONS = 0, 1, 2, 3
 URL = "udpm://239.255.76.67:7667?ttl=0"
+URL_UP = "udpm://239.255.76.67:7668?ttl=0"  # the controller's answers (sil-sim/sil-ctl --lcm-up)
 RUN_FILES = ("ticks.csv", "qpos.csv", "run.log.lcm", "run.json")
 # What a run folder may hold and still be replaced: a run's outputs, their temporary files,
 # make's stamp, the metrics the report writes beside them (sil/report/report.py) and the
 # plant map's stamp (sil/tools/plant_map.py). Anything else means --out names a folder that
 # is not a run's.
 RUN_FOLDER_OK = set(RUN_FILES) | {".ok", "metrics.json", ".sets"}
+HOPS_FILE = "ctl_hops.tmp"  # sil-ctl --hops, read and removed by sil-sim (sil/sil_hops.h)
 GRACE_S = 2.0           # SIGTERM -> SIGKILL
 CTL_AFTER_SIM_S = 2.0   # the controller ends this soon after a complete run (shutdown message)
 POLL_S = 0.01
@@ -174,8 +176,11 @@ def inner(spec):
         return 1
     out = {"setup_error": None, "signal": None, "nodes": {}}
     inproc = spec.get("inproc", False)
-    sim = Node("sil-sim", spec["sim"] + (["--inproc"] if inproc else ["--lcm", URL]))
-    ctl = Node("sil-ctl", spec["ctl"] + ["--lcm", URL])
+    # one port per direction (the answers on URL_UP), so that no node's LCM receive thread
+    # wakes up for the datagrams it sent itself; a SIL_CTL controller gets the one URL
+    up = ["--lcm-up", URL_UP] if spec["split"] else []
+    sim = Node("sil-sim", spec["sim"] + (["--inproc"] if inproc else ["--lcm", URL] + up))
+    ctl = Node("sil-ctl", spec["ctl"] + ["--lcm", URL] + up)
     nodes = (sim,) if inproc else (sim, ctl)
     for args, what in () if inproc else (
             (["link", "set", "lo", "up"], "bring up lo"),
@@ -444,8 +449,13 @@ def outer(argv):
         sys.exit(EXIT_INPUT)
 
     rfd, wfd = os.pipe()
-    spec = {"ip": ip, "ctl": ctl_argv, "timeout_s": timeout_s, "report_fd": wfd, "inproc": inproc,
-            "sim": [sim_bin, scenario] + set_args + ["--out", tmp, "--out-label", out, "--scene", scene]}
+    # the built-in controller's per-frame timestamps, for the simulator's run.json
+    # "transport_hops_us" (sil/sil_hops.h); a SIL_CTL controller gives none
+    hops = os.path.join(tmp, HOPS_FILE)
+    hops_args = ["--hops", hops] if not inproc and not os.environ.get("SIL_CTL") else []
+    spec = {"ip": ip, "ctl": ctl_argv + hops_args, "timeout_s": timeout_s, "report_fd": wfd,
+            "inproc": inproc, "split": not os.environ.get("SIL_CTL"), "sim": [sim_bin, scenario] + set_args + ["--out", tmp, "--out-label",
+                                                                      out, "--scene", scene] + hops_args}
     rep = None
     if not stop:
         try:
@@ -482,6 +492,9 @@ def outer(argv):
     if rep is None:
         rep = {"setup_error": None, "signal": None, "nodes": None}
 
+    for p in (hops, hops + ".tmp"):  # sil-sim removes it once read; not if it failed first
+        if os.path.exists(p):
+            os.remove(p)
     run_json = os.path.join(tmp, "run.json")
     sim_json = None
     if os.path.exists(run_json):
