@@ -2,8 +2,9 @@
 #   build/sil/sil-sim, build/sil/sil-ctl   the two nodes; sil/sil-run runs one scenario
 #   build/sil/sil-replay LOG                re-runs the controller on a run's LCM log
 #   make sil        the paper's four runs into build/sil/<name>/ and the generalisation runs
-#                   (sil/scenarios/extra/) into build/sil/extra/<name>/, then sil-report; the
-#                   runs go over SIL_JOBS cores (default: all) as make jobs, in-process
+#                   (sil/scenarios/extra/) into build/sil/extra/<name>/, then the report
+#                   (as sil-report) and the videos; all of it over SIL_JOBS cores (default:
+#                   all) as the jobs of one make -j, the runs in-process
 #                   (SIL_RUN_FLAGS=--inproc; SIL_RUN_FLAGS= gives the two-process udpm runs)
 #   make sil-runs   only the paper's four runs; make sil-extra only the generalisation runs
 #   make sil-bench  (part of make bench) real-time factor and time split of a 10 s run in

@@ -7,7 +7,7 @@
 SIL_VIDEO_BIN := $(BUILD)/sil/report/sil-video
 SIL_VIDEO_DIR := $(SIL_DIR)/videos
 VIDEO ?= 1
-##> VIDEO=0             with sil: no videos (they add about 20 to 25 s on 2 idle cores)
+##> VIDEO=0             with sil: no videos (they add about 13 s on 2 idle cores)
 
 $(SIL_VIDEO_BIN): sil/report/video.c sil/report/qpos_csv.c sil/report/qpos_csv.h
 	@mkdir -p $(@D)
