@@ -33,7 +33,7 @@ sil-report: deps $(SIL_RENDER) ## the report from the runs in build/sil/ (CLAIMS
 # making (SIL_VIDEOS of video.mk; none with VIDEO=0) are linked without waiting for them
 # (--videos-made): make sil fails if one of them fails.
 .PHONY: sil-report-job
-sil-report-job: $(SIL_PAPER_OK) $(SIL_EXTRA_OK) $(SIL_RENDER)
+sil-report-job: $(SIL_PAPER_OK) $(SIL_EXTRA_OK) $(SIL_RENDER) ## (part of make sil) the report as one of make sil's parallel jobs, after the runs
 	$(Q)$(PYTHON) sil/report/report.py --sil-dir $(SIL_REPORT_DIR) --model $(SIL_REPORT_MODEL) \
 	  --render $(SIL_RENDER) $(SIL_REPORT_FLAGS) $(if $(filter 1,$(CLAIMS)),--claims) \
 	  $(if $(filter-out 0,$(VIDEO)),--videos-made $(notdir $(SIL_VIDEOS)))

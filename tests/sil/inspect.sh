@@ -120,14 +120,14 @@ $py sil/report/video.py "$out/run" --out "$out/smoke.mp4" --t0 1 --t1 3 --width 
   --model "$scene" --video-bin "$video_bin" 2>"$out/video.err" || { cat "$out/video.err"; fail "video.py failed"; }
 probe=$(ffprobe -v error -count_frames -select_streams v:0 \
   -show_entries stream=codec_name,width,height,nb_read_frames,r_frame_rate -of csv=p=0 "$out/smoke.mp4")
-[ "$probe" = "h264,240,200,25/1,50" ] || fail "smoke video: ffprobe says '$probe', want h264,240,200,25/1,50"
+[ "$probe" = "h264,240,200,15/1,30" ] || fail "smoke video: ffprobe says '$probe', want h264,240,200,15/1,30 (video.py VIDEO_FPS)"
 ffmpeg -nostdin -v error -i "$out/smoke.mp4" -f rawvideo -pix_fmt rgb24 - 2>/dev/null | $py -c '
 import sys
 import numpy as np
 v = np.frombuffer(sys.stdin.buffer.read(), np.uint8).reshape(-1, 200, 240, 3).astype(int)
 red = ((v[..., 0] > 150) & (v[..., 1] < 70) & (v[..., 2] < 70)).sum(axis=(1, 2))
-pushed = [k for k in range(len(red)) if 2.5 <= 1 + k / 25.0 < 2.7]
-calm = [k for k in range(len(red)) if not 2.45 <= 1 + k / 25.0 < 2.75]
+pushed = [k for k in range(len(red)) if 2.5 <= 1 + k / 15.0 < 2.7]
+calm = [k for k in range(len(red)) if not 2.45 <= 1 + k / 15.0 < 2.75]
 if min(red[pushed]) < 40 or max(red[calm]) > 10:
     print("inspect: push arrow: red pixels %s while pushed, up to %d otherwise" % (red[pushed].tolist(), max(red[calm])))
     sys.exit(1)
@@ -146,4 +146,4 @@ if command -v xvfb-run >/dev/null; then
     --ticks "$out/run/ticks.csv" --push-site torso_com --start 2.6 --frames 3 2>"$out/view-xvfb.err" || {
     cat "$out/view-xvfb.err"; fail "the viewer failed under Xvfb"; }
 fi
-echo "inspect: ok (log reader = ticks.csv, Java/lcm-spy types decode every channel, spy path in a namespace, 2 s video 50 x 240x200, viewer)"
+echo "inspect: ok (log reader = ticks.csv, Java/lcm-spy types decode every channel, spy path in a namespace, 2 s video 30 x 240x200, viewer)"
