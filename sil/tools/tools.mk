@@ -106,3 +106,6 @@ sweep: deps $(SIL_BINS) ## push-recovery map by bisection (both supports, 12 dir
 # The test (tests/sweep/sweep.sh): a 4-run threshold sweep on the local pool and through a
 # Dask scheduler with two workers on 127.0.0.1; the same results.csv; rerun; bad files.
 TEST_SCRIPTS += "$(SIL_RUN_ENV) PYTHON=$(PYTHON) SWEEP_TEST_OUT=$(CURDIR)/$(BUILD)/tests/sweep sh tests/sweep/sweep.sh"
+
+# The test of make step-check's tolerances and of one real pair (tests/sil_tools/).
+TEST_SCRIPTS += "$(SIL_RUN_ENV) $(PYTHON) tests/sil_tools/test_step_check.py"

@@ -1,0 +1,71 @@
+#!/usr/bin/python3
+"""sil/tools/step_check.py: its tolerances judge as docs/model.md "Physics step" states
+(synthetic metrics on both sides of each bound), and one real pair of runs (the smoke
+scenario, motor plant, 2 s, at 2 ms and at 1 ms) gives a table row within tolerance and
+exit status 0; a missing scenario is an error naming it.
+usage: test_step_check.py   (environment: SIL_BIN_DIR, SIL_SCENE as for sil-run)
+"""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "sil", "tools"))
+import step_check  # noqa: E402
+
+
+def m(**kw):
+    base = {"fell": False, "fell_time_s": None, "swing_foot_touchdown": False,
+            "swing_foot_touchdown_time_s": None, "forward_lean_rad": 0.15,
+            "backward_swing_mag_rad": 0.10, "settle_time_s": 1.5}
+    base.update(kw)
+    return base
+
+
+class Judge(unittest.TestCase):
+    def test_identical_is_within(self):
+        self.assertEqual(step_check.judge(m(), m()), [])
+
+    def test_angles_relative_and_absolute(self):
+        ref = m()
+        self.assertEqual(step_check.judge(m(backward_swing_mag_rad=0.1049), ref), [])
+        self.assertEqual(step_check.judge(m(backward_swing_mag_rad=0.1051), ref), ["backward_swing_mag_rad"])
+        self.assertEqual(step_check.judge(m(forward_lean_rad=0.142), ref), ["forward_lean_rad"])
+        small = m(backward_swing_mag_rad=0.008)  # below 0.02 rad the 0.001 rad floor rules
+        self.assertEqual(step_check.judge(m(backward_swing_mag_rad=0.0089), small), [])
+        self.assertEqual(step_check.judge(m(backward_swing_mag_rad=0.0091), small), ["backward_swing_mag_rad"])
+
+    def test_settle_and_events(self):
+        ref = m(swing_foot_touchdown=True, swing_foot_touchdown_time_s=7.10)
+        self.assertEqual(step_check.judge(m(swing_foot_touchdown=True, swing_foot_touchdown_time_s=7.12,
+                                            settle_time_s=1.57), ref), [])
+        self.assertEqual(step_check.judge(m(swing_foot_touchdown=True, swing_foot_touchdown_time_s=7.13), ref),
+                         ["swing_foot_touchdown_time_s"])
+        self.assertEqual(step_check.judge(m(swing_foot_touchdown=True, swing_foot_touchdown_time_s=7.10,
+                                            settle_time_s=1.60), ref), ["settle_time_s"])
+        self.assertIn("swing_foot_touchdown", step_check.judge(m(), ref))
+        self.assertIn("fell", step_check.judge(m(fell=True, fell_time_s=5.4, settle_time_s=None), m()))
+        self.assertIn("settle_time_s", step_check.judge(m(settle_time_s=None), m()))
+
+
+class RealPair(unittest.TestCase):
+    def test_smoke_pair(self):
+        with tempfile.TemporaryDirectory() as d:
+            cmd = [sys.executable, os.path.join(ROOT, "sil", "tools", "step_check.py"), "--ref-divisor", "2",
+                   "--out", os.path.join(d, "out"), os.path.join(ROOT, "tests", "sil", "smoke.ini")]
+            r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+            self.assertEqual(r.returncode, 0, r.stderr + r.stdout)
+            table = open(os.path.join(d, "out", "step_check.md")).read()
+            self.assertIn("| smoke | motor | 2 |", table)
+            self.assertIn("| ok |", table)
+            self.assertIn("1 of 1 scenarios within tolerance", table)
+            bad = subprocess.run(cmd[:-1] + [os.path.join(d, "nope.ini")], stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, universal_newlines=True)
+            self.assertNotEqual(bad.returncode, 0)
+            self.assertIn("nope.ini: no such scenario", bad.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=1)
