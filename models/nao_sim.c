@@ -203,7 +203,7 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
         int a = s->actuator_id[j];
         if (a < 0) continue;
         double *g = m->actuator_gainprm + a * mjNGAIN, *b = m->actuator_biasprm + a * mjNBIAS;
-        double *fr = m->actuator_forcerange + 2 * a, *cr = m->actuator_ctrlrange + 2 * a;
+        double *fr = m->actuator_forcerange + 2 * a;
         double *stall = m->actuator_user + a * m->nuser_actuator;
         if (p->servo == NAO_SERVO_MOTOR) {
             g[0] *= p->stiffness_scale;
@@ -227,12 +227,8 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
         s->servo_tau[j] = tau * p->torque_scale;
         g[0] = 1.0;
         b[0] = b[1] = b[2] = 0.0;
-        m->actuator_forcelimited[a] = 0;
+        m->actuator_forcelimited[a] = 0; /* the clamp is nao_sim_servo_update's (servo_tau) */
         m->actuator_ctrllimited[a] = 0;
-        fr[0] = -s->servo_tau[j];
-        fr[1] = s->servo_tau[j];
-        cr[0] = -s->servo_tau[j];
-        cr[1] = s->servo_tau[j];
         s->servo_armature[j] = m->dof_armature[dof];
         m->dof_frictionloss[dof] = 0.0;
     }
@@ -489,7 +485,7 @@ void nao_sim_command(nao_sim_t *s, const float joint_target_rad[NAO_JOINT_COUNT]
             continue; /* coupled joint, or a non-finite target: keep the previous one */
         }
         /* the joint's range (the motor law's ctrlrange equals it; the webots law's ctrl is
-         * a velocity) */
+         * a force) */
         const double *r = s->m->jnt_range + 2 * s->joint_id[j];
         double lo = r[0], hi = r[1];
         double q = (double)joint_target_rad[j];
@@ -500,6 +496,10 @@ void nao_sim_command(nao_sim_t *s, const float joint_target_rad[NAO_JOINT_COUNT]
 /* The webots loop in mode 0 (linear): force kv (v* - qdot) with the armature h kv, which
  * makes it kv (v* - qdot') at the end-of-step velocity (semi-implicit Euler); in mode +-1
  * (saturated): force +-maxTorque and no added armature. */
+/* The webots loop's mode for the force kv (v* - qdot) it would need: linear within
+ * +-maxTorque, else saturated on that side. */
+static int wb_mode_for(double f, double tau) { return f > tau ? 1 : (f < -tau ? -1 : 0); }
+
 static void wb_set_mode(nao_sim_t *s, int j, int mode)
 {
     int a = s->actuator_id[j], dof = s->m->jnt_dofadr[s->joint_id[j]];
@@ -525,7 +525,7 @@ void nao_sim_servo_update(nao_sim_t *s)
             v = v < -vmax ? -vmax : (v > vmax ? vmax : v);
             double f = s->servo_kv[j] * (v - s->d->qvel[dof]);
             s->servo_vstar[j] = v;
-            wb_set_mode(s, j, f > s->servo_tau[j] ? 1 : (f < -s->servo_tau[j] ? -1 : 0));
+            wb_set_mode(s, j, wb_mode_for(f, s->servo_tau[j]));
         }
         return;
     }
@@ -567,7 +567,7 @@ void nao_sim_step(nao_sim_t *s)
         if (s->actuator_id[j] < 0) continue;
         double f = s->servo_kv[j] * (s->servo_vstar[j] - d->qvel[m->jnt_dofadr[s->joint_id[j]]]);
         double tau = s->servo_tau[j];
-        int want = mode[j] == 0 ? (f > tau ? 1 : (f < -tau ? -1 : 0)) : (mode[j] * f > tau ? mode[j] : 0);
+        int want = mode[j] == 0 ? wb_mode_for(f, tau) : (mode[j] * f > tau ? mode[j] : 0);
         if (want != mode[j]) {
             mode[j] = want;
             redo = 1;
