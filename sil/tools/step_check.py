@@ -6,15 +6,15 @@ usage: sil/tools/step_check.py [--jobs N] [--out DIR] [--ref-divisor K] [--step-
 Runs every scenario (default: the paper's four and every generalisation run of `make sil`,
 sil/scenarios/*.ini and sil/scenarios/extra/*.ini) twice, in-process: at its plant's own
 physics step (or at --step-s S), and at a reference step K times finer (default K = 8:
-0.125 ms for the webots law, 0.25 ms for the motor servo). It compares the metrics the
+0.25 ms for both plants' 2 ms). It compares the metrics the
 paper's claims rest on against tolerances fixed in this file (TOL, below; docs/model.md
 "Physics step") and writes DIR/step_check.md (one row per scenario) and DIR/step_check.json.
 Exit status 0 if every paper scenario (sil/scenarios/*.ini, the ones the claims are judged
 on) is within tolerance, 1 if one is not or a run failed; --strict counts every scenario.
 Rows out of tolerance are marked in the table either way.
 
-Runs are spread over every local core (concurrent.futures); each run replaces its folder
-DIR/runs/<scenario>@<step>.
+Runs are spread over every local core (concurrent.futures), each one through the sweep
+tool's worker (sil/tools/sweep_run.py), and kept in DIR/runs/<run key>.
 """
 
 import argparse
@@ -22,13 +22,12 @@ import concurrent.futures as cf
 import glob
 import json
 import os
-import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, os.path.join(ROOT, "sil", "report"))
-import metrics  # noqa: E402  (sil/report/metrics.py)
+sys.path.insert(0, HERE)
+import sweep_run  # noqa: E402  (sil/tools/sweep_run.py: sil-sim --check, one run and its metrics)
 
 # Each plant's own step (models/nao_plant.h NAO_MOTOR_STEP_S, NAO_WEBOTS_STEP_S).
 OWN_STEP_S = {"motor": 0.002, "webots": 0.002}
@@ -41,31 +40,21 @@ TOL = {"time_s": 0.02, "angle_rel": 0.05, "angle_abs_rad": 0.001, "settle_rel": 
 
 
 def plant_of(path):
-    """The scenario's [model] profile (default: webots, the bench's default plant)."""
-    section = None
-    with open(path) as f:
-        for line in f:
-            line = line.split(";")[0].split("#")[0].strip()
-            if line.startswith("["):
-                section = line.strip("[]").strip()
-            elif section == "model" and "=" in line:
-                k, v = (x.strip() for x in line.split("=", 1))
-                if k == "profile":
-                    return v
-    return "webots"
+    """The scenario's plant, as sil-sim resolves it (sil-sim --check; its message if bad)."""
+    ok, res = sweep_run.check(path, [])
+    if not ok:
+        sys.exit("step-check: %s: %s" % (path, res))
+    return res["model"]["profile"]
 
 
-def run(scenario, step_s, out):
-    cmd = ["sh", os.path.join(ROOT, "sil", "sil-run"), scenario, "--inproc", "--out", out,
-           "--set", "model.timestep_s=%.9g" % step_s]
-    r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, universal_newlines=True)
-    if r.returncode != 0:
-        return {"error": "%s (step %g s): sil-run exit %d: %s" % (scenario, step_s, r.returncode,
-                                                                r.stderr.strip()[-300:])}
-    m = metrics.compute_dir(out)
-    keys = ("fell", "fell_time_s", "swing_foot_touchdown", "swing_foot_touchdown_time_s",
-            "forward_lean_rad", "backward_swing_mag_rad", "settle_time_s")
-    return {k: m[k] for k in keys}
+def run(scenario, step_s, keep_root):
+    """One in-process run at step_s through the sweep tool's worker: its metrics, or an error.
+    The run folder is kept as keep_root/<run key>."""
+    ans = sweep_run.run_job({"key": None, "scenario": scenario, "check": True, "inproc": True,
+                             "sets": ["model.timestep_s=%.9g" % step_s], "keep_root": keep_root})
+    if not ans["ok"]:
+        return {"error": "%s (step %g s): %s" % (scenario, step_s, ans["error"])}
+    return ans["metrics"]
 
 
 def close(a, b, rel, abs_):
@@ -122,7 +111,7 @@ def main():
         step = a.step_s or OWN_STEP_S[plant]
         name = os.path.splitext(os.path.basename(sc))[0]
         for tag, dt in (("step", step), ("ref", step / a.ref_divisor)):
-            jobs.append((name, plant, tag, sc, dt, os.path.join(a.out, "runs", "%s@%.9g" % (name, dt))))
+            jobs.append((name, plant, tag, sc, dt, os.path.join(a.out, "runs")))
     os.makedirs(a.out, exist_ok=True)
     res = {}
     with cf.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
