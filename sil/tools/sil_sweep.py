@@ -795,6 +795,18 @@ def summary(out, sweep, points, trows, thr, failed, build):
     atomic_write(os.path.join(out, "summary.md"), "\n".join(L) + "\n")
 
 
+def _heat_axes(ax, xs, ys, ax_x, ax_y, title):
+    """A heat map's ticks (scenario files by their names), axis labels and title."""
+    ax.set_xticks(range(len(xs)))
+    ax.set_xticklabels([os.path.basename(x)[:-4] if ax_x == "scenario" else x for x in xs],
+                       rotation=45, fontsize=7)
+    ax.set_yticks(range(len(ys)))
+    ax.set_yticklabels(ys, fontsize=7)
+    ax.set_xlabel(ax_x)
+    ax.set_ylabel(ax_y or "")
+    ax.set_title(title, fontsize=9)
+
+
 def figures(out, sweep, points, trows, thr):
     import matplotlib
     matplotlib.use("Agg")
@@ -865,14 +877,7 @@ def figures(out, sweep, points, trows, thr):
                     if r:
                         z[yi, xi] = code[r["outcome"]]
             ax.imshow(z, cmap=cmap, vmin=0, vmax=2, origin="lower", aspect="auto")
-            ax.set_xticks(range(len(xs)))
-            ax.set_xticklabels([os.path.basename(x)[:-4] if ax_x == "scenario" else x for x in xs],
-                               rotation=45, fontsize=7)
-            ax.set_yticks(range(len(ys)))
-            ax.set_yticklabels(ys, fontsize=7)
-            ax.set_xlabel(ax_x)
-            ax.set_ylabel(ax_y or "")
-            ax.set_title(style[c][1], fontsize=9)
+            _heat_axes(ax, xs, ys, ax_x, ax_y, style[c][1])
         from matplotlib.patches import Patch
         fig.legend(handles=[Patch(color=cmap(i), label=l) for l, i in code.items()],
                    loc="lower center", ncol=3, fontsize=8)
@@ -894,14 +899,7 @@ def figures(out, sweep, points, trows, thr):
             lim = np.nanmax(np.abs(z)) if np.isfinite(z).any() else 1.0
             im = ax.imshow(z, cmap="coolwarm", vmin=-lim, vmax=lim, origin="lower", aspect="auto")
             fig.colorbar(im, ax=ax, label="rad (blank: a fall)")
-            ax.set_xticks(range(len(xs)))
-            ax.set_xticklabels([os.path.basename(x)[:-4] if ax_x == "scenario" else x for x in xs],
-                               rotation=45, fontsize=7)
-            ax.set_yticks(range(len(ys)))
-            ax.set_yticklabels(ys, fontsize=7)
-            ax.set_xlabel(ax_x)
-            ax.set_ylabel(ax_y or "")
-            ax.set_title("Backward swing with minus without the CPG", fontsize=9)
+            _heat_axes(ax, xs, ys, ax_x, ax_y, "Backward swing with minus without the CPG")
             fig.tight_layout()
             p = os.path.join(out, "backward_swing_diff.png")
             fig.savefig(p + ".tmp.png", dpi=110)
