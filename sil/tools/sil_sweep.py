@@ -795,6 +795,15 @@ def summary(out, sweep, points, trows, thr, failed, build):
     atomic_write(os.path.join(out, "summary.md"), "\n".join(L) + "\n")
 
 
+def _save(plt, fig, out, name):
+    """Write fig to out/name through a temporary file, close it; the path written."""
+    p = os.path.join(out, name)
+    fig.savefig(p + ".tmp.png", dpi=110)
+    os.replace(p + ".tmp.png", p)
+    plt.close(fig)
+    return p
+
+
 def _heat_axes(ax, xs, ys, ax_x, ax_y, title):
     """A heat map's ticks (scenario files by their names), axis labels and title."""
     ax.set_xticks(range(len(xs)))
@@ -848,11 +857,7 @@ def figures(out, sweep, points, trows, thr):
         fig.suptitle("Largest survivable push (N) against its direction (0 deg = +x forward, "
                      "90 deg = +y left); bisection to %g N" % t["resolution_n"], fontsize=9)
         fig.tight_layout(rect=(0, 0, 1, 0.93))
-        p = os.path.join(out, "push_recovery_map.png")
-        fig.savefig(p + ".tmp.png", dpi=110)
-        os.replace(p + ".tmp.png", p)
-        plt.close(fig)
-        written.append(p)
+        written.append(_save(plt, fig, out, "push_recovery_map.png"))
     if thr is None and len(axes) >= 1:
         ax_x = axes[0]
         ax_y = axes[1] if len(axes) > 1 else None
@@ -883,11 +888,7 @@ def figures(out, sweep, points, trows, thr):
                    loc="lower center", ncol=3, fontsize=8)
         fig.suptitle("Outcome" + (" (%s at its first value)" % ", ".join(rest) if rest else ""), fontsize=9)
         fig.tight_layout(rect=(0, 0.08, 1, 0.92))
-        p = os.path.join(out, "outcome_map.png")
-        fig.savefig(p + ".tmp.png", dpi=110)
-        os.replace(p + ".tmp.png", p)
-        plt.close(fig)
-        written.append(p)
+        written.append(_save(plt, fig, out, "outcome_map.png"))
         if set(ctls) == {"cpg", "nocpg"}:
             z = np.full((len(ys), len(xs)), np.nan)
             for yi, yv in enumerate(ys):
@@ -901,11 +902,7 @@ def figures(out, sweep, points, trows, thr):
             fig.colorbar(im, ax=ax, label="rad (blank: a fall)")
             _heat_axes(ax, xs, ys, ax_x, ax_y, "Backward swing with minus without the CPG")
             fig.tight_layout()
-            p = os.path.join(out, "backward_swing_diff.png")
-            fig.savefig(p + ".tmp.png", dpi=110)
-            os.replace(p + ".tmp.png", p)
-            plt.close(fig)
-            written.append(p)
+            written.append(_save(plt, fig, out, "backward_swing_diff.png"))
     return written
 
 
