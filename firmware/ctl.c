@@ -109,6 +109,7 @@ static const ctl_param_entry_t ctl_param_table[] = {
     PF("seq.lift_s", seq.lift_s),
     PF("seq.settle_s", seq.settle_s),
     PF("seq.start_speed_rad_s", seq.start_speed_rad_s),
+    PB("seq.linear_ramps", seq.linear_ramps),
     PF("safe.fsr_min_n", safe.fsr_min_n),
     PF("safe.fsr_max_n", safe.fsr_max_n),
     PF("safe.acc_max_m_s2", safe.acc_max_m_s2),

@@ -14,6 +14,7 @@ void seq_params_default(seq_params_t *p)
     p->shift_s = 1.0f;
     p->lift_m = 0.020f;
     p->lift_s = 1.0f;
+    p->linear_ramps = false;
     p->settle_s = 0.5f;
     p->start_speed_rad_s = 1.5f;
 }
@@ -67,6 +68,16 @@ static float smooth(uint32_t ticks, uint32_t n)
 {
     float s = (ticks >= n) ? 1.0f : (float)ticks / (float)n;
     return s * s * (3.0f - 2.0f * s);
+}
+
+/* A transition's progress: the smoothstep, or linear (seq.linear_ramps, the reference
+ * simulator's ramps). */
+static float ramp(const seq_params_t *p, uint32_t ticks, uint32_t n)
+{
+    if (p->linear_ramps) {
+        return (ticks >= n) ? 1.0f : (float)ticks / (float)n;
+    }
+    return smooth(ticks, n);
 }
 
 /* Sole targets for hip height h, sole x, pelvis y offset py, swing lift on one side. */
@@ -199,7 +210,7 @@ void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
     switch (s->phase) {
     case SEQ_STAND_UP:
         n = s->stand_ticks;
-        u = smooth(s->ticks, n);
+        u = ramp(p, s->ticks, n);
         targets(p, kin, p->start_height_m + (h1 - p->start_height_m) * u, p->sole_x_m * u, 0.0f,
                 -1, 0.0f, out);
         /* the stand-up ends once the start offset has faded and the command caught up */
@@ -210,14 +221,14 @@ void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
         break;
     case SEQ_SHIFT_OUT:
         n = s->shift_ticks;
-        targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m * smooth(s->ticks, n), -1, 0.0f,
+        targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m * ramp(p, s->ticks, n), -1, 0.0f,
                 out);
         next = (uint8_t)SEQ_LIFT;
         break;
     case SEQ_LIFT:
         n = s->lift_ticks;
         targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m, 1 - (int)s->side,
-                p->lift_m * smooth(s->ticks, n), out);
+                p->lift_m * ramp(p, s->ticks, n), out);
         out->support = side_mode(s->side);
         next = (uint8_t)SEQ_SINGLE;
         break;
@@ -229,13 +240,13 @@ void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
     case SEQ_LOWER:
         n = s->lift_ticks;
         targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m, 1 - (int)s->side,
-                p->lift_m * (1.0f - smooth(s->ticks, n)), out);
+                p->lift_m * (1.0f - ramp(p, s->ticks, n)), out);
         out->support = side_mode(s->side);
         next = (uint8_t)SEQ_SHIFT_BACK;
         break;
     case SEQ_SHIFT_BACK:
         n = s->shift_ticks;
-        targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m * (1.0f - smooth(s->ticks, n)), -1,
+        targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m * (1.0f - ramp(p, s->ticks, n)), -1,
                 0.0f, out);
         next = (uint8_t)SEQ_DOUBLE;
         break;

@@ -13,7 +13,7 @@
  *   SEQ_LOWER      the lifted foot lowered over lift_s
  *   SEQ_SHIFT_BACK pelvis back to the centre over shift_s, then SEQ_DOUBLE
  * Every transition uses the cubic smoothstep 3s^2 - 2s^3 of s = t / T (zero velocity at
- * both ends).
+ * both ends), or s itself with linear_ramps (the paper's Webots controller ramps linearly).
  *
  * Safe start: the stand-up's nominal trajectory starts from straight legs, but the robot may
  * be anywhere within its limits (crouching, sitting, arms down). At the first good frame the
@@ -58,6 +58,8 @@ typedef struct {
     float settle_s;       /* wait after a transition before the CPG is admitted, 0.5 s   */
     float start_speed_rad_s; /* bound on each joint's commanded speed during the start,
                                 1.5 rad/s (the nominal stand-up peaks at 0.64, the knee) */
+    bool linear_ramps;    /* transitions linear in time (the reference simulator's), not
+                             the smoothstep; false                                       */
 } seq_params_t;
 
 typedef struct {

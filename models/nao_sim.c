@@ -167,6 +167,59 @@ static const double k_wb_tau[NAO_JOINT_COUNT] = {
 #define WB_SOLE_CY_LEFT 0.007
 
 static int scale_ok(double v) { return isfinite(v) && v > 0.0 && v <= 100.0; }
+static int gain_ok(double v) { return isfinite(v) && v >= 0.0 && v <= 100.0; }
+
+/* The reference plant (docs/model.md "The reference plant"): every joint, RHipYawPitch
+ * included (Webots gives it a motor of its own), is driven by a dof friction-loss row
+ * bounded by its maxTorque whose reference acceleration nao_sim_step moves to ODE's motor
+ * target; no actuator force, no rotor inertia, no coupling, no self-collision; the feet's
+ * material (friction 7, bounce) on the sole boxes; elliptic cones, whose rows map one to one
+ * onto ODE's normal and friction rows. */
+static void ref_set_plant(nao_sim_t *s, const nao_plant_t *p)
+{
+    mjModel *m = s->m;
+    for (int v = 0; v < m->nv; v++) {
+        m->dof_armature[v] = 0.0;
+        m->dof_damping[v] = 0.0;
+        m->dof_frictionloss[v] = 0.0;
+        s->joint_of_dof[v] = -1;
+    }
+    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
+        int a = s->actuator_id[j != NAO_R_HIP_YAW_PITCH ? j : NAO_L_HIP_YAW_PITCH];
+        const double *fr = m->actuator_forcerange + 2 * a;
+        const double *stall = m->actuator_user + a * m->nuser_actuator;
+        const double *b = m->actuator_biasprm + a * mjNBIAS;
+        int dof = m->jnt_dofadr[s->joint_id[j]];
+        s->servo_p[j] = NAO_REF_PID_P * p->stiffness_scale;
+        s->pid_i[j] = NAO_REF_PID_I * p->pid_i_scale;
+        s->pid_d[j] = NAO_REF_PID_D * p->pid_d_scale;
+        s->servo_vmax[j] = k_wb_vmax[j] > 0.0 ? k_wb_vmax[j] : *stall / -b[2];
+        s->servo_tau[j] = (k_wb_tau[j] > 0.0 ? k_wb_tau[j] : fr[1]) * p->torque_scale;
+        m->dof_frictionloss[dof] = s->servo_tau[j];
+        s->joint_of_dof[dof] = j;
+    }
+    for (int e = 0; e < m->neq; e++) m->eq_active[e] = 0;
+    m->opt.disableflags |= mjDSBL_ACTUATION;
+    m->opt.integrator = mjINT_EULER;
+    m->opt.cone = mjCONE_ELLIPTIC;
+    s->ode.k_n_m = NAO_REF_CONTACT_K_N_M * p->contact_stiffness_scale;
+    s->ode.c_n_s_m = NAO_REF_CONTACT_C_N_S_M * p->contact_damping_scale;
+    s->ode.world_cfm = NAO_REF_WORLD_CFM;
+    s->ode.bounce = NAO_REF_BOUNCE;
+    s->ode.bounce_vel_m_s = NAO_REF_BOUNCE_VEL_M_S;
+    for (int g = 0; g < m->ngeom; g++) {
+        if (g == s->floor_geom || (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0)) continue;
+        m->geom_contype[g] = 2; /* touches the floor (contype 1), not the robot */
+        m->geom_conaffinity[g] = 1;
+        m->geom_friction[3 * g] = NAO_REF_MU;
+    }
+    m->geom_friction[3 * s->floor_geom] = NAO_REF_MU;
+    for (int side = 0; side < NAO_SIDE_COUNT; side++) {
+        int g = mj_name2id(m, mjOBJ_GEOM, side == NAO_SIDE_LEFT ? "l_sole_box" : "r_sole_box");
+        s->ode.bounce_geom[side] = g;
+        m->geom_friction[3 * g] = NAO_REF_FOOT_MU; /* the pair takes the larger: 7 */
+    }
+}
 
 int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len)
 {
@@ -179,8 +232,22 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
     else if (!scale_ok(p->torque_scale)) bad = "torque_scale must be in (0, 100]";
     else if (!(isfinite(p->timestep_s) && p->timestep_s >= 0.0 && p->timestep_s <= NAO_SIM_TICK_S))
         bad = "timestep_s must be 0 (the profile's own) or in (0, 0.01] s";
+    else if (!gain_ok(p->pid_i_scale)) bad = "pid_i_scale must be in [0, 100]";
+    else if (!gain_ok(p->pid_d_scale)) bad = "pid_d_scale must be in [0, 100]";
+    else if (!scale_ok(p->contact_stiffness_scale)) bad = "contact_stiffness_scale must be in (0, 100]";
+    else if (!scale_ok(p->contact_damping_scale)) bad = "contact_damping_scale must be in (0, 100]";
+    else if (p->servo != NAO_SERVO_REFERENCE &&
+             (p->pid_i_scale != 1.0 || p->pid_d_scale != 1.0 || p->contact_stiffness_scale != 1.0 ||
+              p->contact_damping_scale != 1.0))
+        bad = "pid_*_scale and contact_*_scale belong to the reference profile";
+    else if (p->servo == NAO_SERVO_REFERENCE && p->damping_scale != 1.0)
+        bad = "damping_scale has no meaning on the reference profile (no velocity loop): use "
+              "pid_d_scale or contact_damping_scale";
+    else if (p->servo == NAO_SERVO_REFERENCE && p->sole != NAO_SOLE_WEBOTS)
+        bad = "the reference profile stands on Nao.proto's foot box (sole webots)";
     double dt = p->timestep_s > 0.0 ? p->timestep_s
-                                   : (p->servo == NAO_SERVO_WEBOTS ? NAO_WEBOTS_STEP_S : NAO_MOTOR_STEP_S);
+                                   : (p->servo == NAO_SERVO_REFERENCE ? NAO_REF_STEP_S
+                                      : p->servo == NAO_SERVO_WEBOTS ? NAO_WEBOTS_STEP_S : NAO_MOTOR_STEP_S);
     double n = NAO_SIM_TICK_S / dt;
     if (!bad && fabs(n - (double)lround(n)) > 1e-6) bad = "timestep_s must divide the 10 ms tick";
     if (!bad && s->plant_set) bad = "already set (nao_sim_set_plant edits the XML's values once)";
@@ -214,6 +281,7 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
             fr[1] *= p->torque_scale;
             continue;
         }
+        if (p->servo == NAO_SERVO_REFERENCE) continue; /* ref_set_plant, below */
         /* Webots: tau = clamp(kv (v* - qdot), +-maxTorque), v* = clamp(P (target - q),
          * +-maxVelocity), computed by nao_sim_servo_update every step and applied as the
          * actuator's force (ctrl = force, no bias, no MuJoCo clamp: the clamp is ours).
@@ -232,6 +300,7 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
         s->servo_armature[j] = m->dof_armature[dof];
         m->dof_frictionloss[dof] = 0.0;
     }
+    if (p->servo == NAO_SERVO_REFERENCE) ref_set_plant(s, p);
     if (p->servo == NAO_SERVO_WEBOTS) {
         m->opt.integrator = mjINT_EULER;
         m->dof_frictionloss[m->jnt_dofadr[s->joint_id[NAO_R_HIP_YAW_PITCH]]] = 0.0;
@@ -272,7 +341,14 @@ int nao_sim_reset_key(nao_sim_t *s, const char *key_name)
     mj_resetDataKeyframe(s->m, s->d, key); /* qpos, qvel, act, ctrl of the keyframe */
     /* The keyframe's ctrl are the joint targets (kept in userdata, see step_tick). */
     mju_copy(s->d->userdata, s->d->ctrl, s->m->nu);
-    mj_forward(s->m, s->d);
+    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
+        int a = s->actuator_id[j != NAO_R_HIP_YAW_PITCH ? j : NAO_L_HIP_YAW_PITCH];
+        s->target_rad[j] = s->d->ctrl[a];
+        s->pid_integral[j] = 0.0; /* Webots resets the PID state with the world */
+        s->pid_prev_err[j] = 0.0;
+        s->servo_vstar[j] = 0.0;
+    }
+    nao_sim_forward(s);
     return 0;
 }
 
@@ -482,7 +558,7 @@ void nao_sim_command(nao_sim_t *s, const float joint_target_rad[NAO_JOINT_COUNT]
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
         int a = s->actuator_id[j];
         if (a < 0 || !isfinite(joint_target_rad[j])) {
-            continue; /* coupled joint, or a non-finite target: keep the previous one */
+            continue; /* no actuator (coupled), or a non-finite target: keep the previous one */
         }
         /* the joint's range (the motor law's ctrlrange equals it; the webots law's ctrl is
          * a force) */
@@ -490,6 +566,12 @@ void nao_sim_command(nao_sim_t *s, const float joint_target_rad[NAO_JOINT_COUNT]
         double lo = r[0], hi = r[1];
         double q = (double)joint_target_rad[j];
         s->d->userdata[a] = q < lo ? lo : (q > hi ? hi : q);
+    }
+    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
+        if (!isfinite(joint_target_rad[j])) continue;
+        const double *r = s->m->jnt_range + 2 * s->joint_id[j];
+        double q = (double)joint_target_rad[j];
+        s->target_rad[j] = q < r[0] ? r[0] : (q > r[1] ? r[1] : q);
     }
 }
 
@@ -510,6 +592,7 @@ static void wb_set_mode(nao_sim_t *s, int j, int mode)
 
 void nao_sim_servo_update(nao_sim_t *s)
 {
+    if (s->plant.servo == NAO_SERVO_REFERENCE) return; /* nao_sim_pid_update, once a tick */
     if (s->plant.servo == NAO_SERVO_WEBOTS) {
         /* Webots position control: target velocity v* = P (target - q) within
          * +-maxVelocity, tracked by tau = clamp(kv (v* - qdot'), +-maxTorque) at the
@@ -543,8 +626,105 @@ void nao_sim_servo_update(nao_sim_t *s)
     }
 }
 
+/* ---- the reference plant's step (docs/model.md "The reference plant") ------------------ */
+
+void nao_ode_contact_rows(const mjModel *m, mjData *d, const nao_ode_contact_t *c)
+{
+    const double h = m->opt.timestep;
+    const double cfm = 1.0 / (c->k_n_m * h + c->c_n_s_m), erp = c->k_n_m * h * cfm;
+    for (int i = 0; i < d->ncon; i++) {
+        const mjContact *con = d->contact + i;
+        int r = con->efc_address;
+        if (r < 0 || d->efc_type[r] != mjCNSTR_CONTACT_ELLIPTIC) continue;
+        /* normal row: J v(t+h) = target - CFM f; ODE's bounce raises the target */
+        double vn = d->efc_vel[r], target = erp * (-con->dist) / h;
+        int bouncy = con->geom1 == c->bounce_geom[0] || con->geom1 == c->bounce_geom[1] ||
+                     con->geom2 == c->bounce_geom[0] || con->geom2 == c->bounce_geom[1];
+        if (bouncy && -vn > c->bounce_vel_m_s && c->bounce * -vn > target) target = c->bounce * -vn;
+        d->efc_R[r] = cfm / h;
+        d->efc_D[r] = h / cfm;
+        d->efc_aref[r] = (target - vn) / h;
+        /* friction rows: no sliding, softened by the world's CFM */
+        for (int k = 1; k < con->dim; k++) {
+            d->efc_R[r + k] = c->world_cfm / h;
+            d->efc_D[r + k] = h / c->world_cfm;
+            d->efc_aref[r + k] = -d->efc_vel[r + k] / h;
+        }
+    }
+}
+
+/* ODE's joint motor: J v(t+h) = v* - CFM f with |f| <= maxTorque, as the dof's friction-loss
+ * row (bounded by dof_frictionloss = maxTorque) with its reference moved to v*. */
+static void ref_motor_rows(nao_sim_t *s)
+{
+    const mjModel *m = s->m;
+    mjData *d = s->d;
+    const double h = m->opt.timestep;
+    for (int r = 0; r < d->nefc; r++) {
+        if (d->efc_type[r] != mjCNSTR_FRICTION_DOF) continue;
+        int j = s->joint_of_dof[d->efc_id[r]];
+        if (j < 0) continue;
+        d->efc_R[r] = NAO_REF_WORLD_CFM / h;
+        d->efc_D[r] = h / NAO_REF_WORLD_CFM;
+        d->efc_aref[r] = (s->servo_vstar[j] - d->efc_vel[r]) / h;
+    }
+}
+
+/* mj_forward with ODE's rows in place of MuJoCo's (the reference plant), else mj_forward. */
+void nao_sim_forward(nao_sim_t *s)
+{
+    mjModel *m = s->m;
+    mjData *d = s->d;
+    if (s->plant.servo != NAO_SERVO_REFERENCE) {
+        mj_forward(m, d);
+        return;
+    }
+    mj_fwdPosition(m, d);
+    mj_sensorPos(m, d);
+    mj_fwdVelocity(m, d);
+    mj_sensorVel(m, d);
+    nao_ode_contact_rows(m, d, &s->ode);
+    ref_motor_rows(s);
+    mj_fwdActuation(m, d);
+    mj_fwdAcceleration(m, d);
+    mj_fwdConstraint(m, d);
+    mj_sensorAcc(m, d);
+}
+
+/* One world step from a forwarded state: the applied forces and v* may have changed since
+ * the forward, so the smooth acceleration and the motor rows are redone, the constraints
+ * solved, Euler integrates, and the new state is forwarded (its contacts, forces, sensors). */
+static void ref_step(nao_sim_t *s)
+{
+    mj_fwdAcceleration(s->m, s->d);
+    ref_motor_rows(s);
+    mj_fwdConstraint(s->m, s->d);
+    mj_Euler(s->m, s->d);
+    nao_sim_forward(s);
+}
+
+void nao_sim_pid_update(nao_sim_t *s)
+{
+    if (s->plant.servo != NAO_SERVO_REFERENCE) return;
+    const mjModel *m = s->m;
+    const double ts = NAO_SIM_TICK_S; /* the world step: the controller's period */
+    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
+        double e = s->target_rad[j] - s->d->qpos[m->jnt_qposadr[s->joint_id[j]]];
+        s->pid_integral[j] += e * ts;
+        double v = s->servo_p[j] * e + s->pid_i[j] * s->pid_integral[j] +
+                   s->pid_d[j] * (e - s->pid_prev_err[j]) / ts;
+        s->pid_prev_err[j] = e;
+        double vmax = s->servo_vmax[j];
+        s->servo_vstar[j] = v < -vmax ? -vmax : (v > vmax ? vmax : v);
+    }
+}
+
 void nao_sim_step(nao_sim_t *s)
 {
+    if (s->plant.servo == NAO_SERVO_REFERENCE) {
+        ref_step(s);
+        return;
+    }
     nao_sim_servo_update(s);
     if (s->plant.servo != NAO_SERVO_WEBOTS) {
         mj_step(s->m, s->d);
@@ -585,10 +765,12 @@ void nao_sim_step(nao_sim_t *s)
 
 void nao_sim_step_tick(nao_sim_t *s)
 {
+    nao_sim_pid_update(s);
     for (int i = 0; i < s->steps_per_tick; i++) nao_sim_step(s);
     /* Recompute positions, contacts, contact forces and sensors for the new state, so
-     * that everything nao_sim_sense and friends read belongs to the same instant. */
-    mj_forward(s->m, s->d);
+     * that everything nao_sim_sense and friends read belongs to the same instant (the
+     * reference plant's step ends with it already). */
+    if (s->plant.servo != NAO_SERVO_REFERENCE) mj_forward(s->m, s->d);
 }
 
 void nao_sim_com(const nao_sim_t *s, double com_world_m[3])

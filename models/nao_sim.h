@@ -17,6 +17,25 @@
 
 #include "nao_plant.h"
 
+/* ODE's soft contact (docs/model.md "The reference plant"): each contact point's normal row
+ * is J v(t+h) = max(ERP depth / h, bounce x approach speed) - CFM f, with ERP and CFM the
+ * spring k and damper c at the step h (CFM = 1 / (k h + c), ERP = k h CFM); bounce only on
+ * the geoms listed and above bounce_vel; the friction rows hold J v(t+h) = 0 - world_cfm f
+ * inside the friction cone. */
+typedef struct {
+    double k_n_m;          /* per-point spring, N/m                                   */
+    double c_n_s_m;        /* per-point damper, N s/m                                 */
+    double world_cfm;      /* the friction rows' CFM, m/(N s)                         */
+    double bounce;         /* restitution of the bouncing geoms                       */
+    double bounce_vel_m_s; /* no bounce below this approach speed                     */
+    int bounce_geom[2];    /* geom ids with the bouncing material (-1: none)          */
+} nao_ode_contact_t;
+
+/* Overwrite the contact rows MuJoCo made in mj_fwdPosition/mj_fwdVelocity (elliptic cones)
+ * with ODE's: efc_R = CFM / h, efc_D = 1 / efc_R, efc_aref = (target - J v) / h, h the model's
+ * step. Call between mj_fwdVelocity and mj_fwdConstraint. */
+void nao_ode_contact_rows(const mjModel *m, mjData *d, const nao_ode_contact_t *c);
+
 /* Sizes of the NAO scene (nao_sim_open checks them). */
 #define NAO_SIM_MAX_NQ 40
 #define NAO_SIM_MAX_NV 40
@@ -45,6 +64,14 @@ typedef struct {
     int servo_mode[NAO_JOINT_COUNT];      /* this step's loop: 0 linear, +-1 at +-maxTorque */
     double servo_armature[NAO_JOINT_COUNT]; /* the XML's armature, kg m^2                */
     double wb_qpos[NAO_SIM_MAX_NQ], wb_qvel[NAO_SIM_MAX_NV], wb_warm[NAO_SIM_MAX_NV]; /* redo */
+    /* The reference plant (docs/model.md "The reference plant"): Webots' PID per joint,
+     * ODE's motor and contact rows. */
+    double target_rad[NAO_JOINT_COUNT];   /* the commanded target of every joint          */
+    double pid_i[NAO_JOINT_COUNT], pid_d[NAO_JOINT_COUNT]; /* I (1/s^2), D gains             */
+    double pid_integral[NAO_JOINT_COUNT]; /* integral of the error, rad s                 */
+    double pid_prev_err[NAO_JOINT_COUNT]; /* the previous world step's error, rad          */
+    int joint_of_dof[NAO_SIM_MAX_NV];     /* nao_joint_t of a hinge dof, -1 for the free joint */
+    nao_ode_contact_t ode;                /* the contact rows' numbers                    */
 } nao_sim_t;
 
 /* Load the scene XML; the plant is the XML's (motor servo, NAO sole, 2 ms) until
@@ -59,6 +86,10 @@ void nao_sim_close(nao_sim_t *s);
  * the state to keyframe "straight". */
 int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len);
 
+
+/* mj_forward, on the reference plant with ODE's contact and motor rows (the v* in force):
+ * positions, contacts, their forces and the sensors of the current state. */
+void nao_sim_forward(nao_sim_t *s);
 
 /* Reset to keyframe "straight" (legs straight, feet flat on the floor, arms as in the
  * stance) and run mj_forward. The controller stands up from here. */
@@ -123,6 +154,12 @@ void nao_sim_servo_update(nao_sim_t *s);
  * step redone once with the loop modes its end-of-step velocities call for (docs/model.md
  * "Webots' law in MuJoCo"). nao_sim_step_tick is steps_per_tick of these. */
 void nao_sim_step(nao_sim_t *s);
+
+/* The reference plant's PID, once per 10 ms world step (nao_sim_step_tick calls it): per
+ * joint e = target - q, integral += e T, derivative = (e - previous e) / T, v* = clamp(P e +
+ * I integral + D derivative, +-maxVelocity), T = 10 ms (Webots' WbMotor). The v* is held
+ * over the physics steps of the tick. No-op on the other plants. */
+void nao_sim_pid_update(nao_sim_t *s);
 
 /* World position of FSR site i ("LFsrFL" ...). */
 void nao_sim_fsr_site_world(const nao_sim_t *s, nao_fsr_t i, double p_world[3]);

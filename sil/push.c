@@ -53,6 +53,8 @@ void sil_push_apply(const mjModel *m, mjData *d, const sil_push_t *p, sil_push_r
         mju_copy3(pt, d->site_xpos + 3 * rt->site);
     } else if (p->at == SIL_AT_BODY) {
         mju_copy3(pt, d->xipos + 3 * b);
+    } else if (p->point_fixed) { /* ODE's dBodyAddForceAtPos: the world point, every tick */
+        mju_copy3(pt, p->point_m);
     } else {
         if (!rt->local_set) { /* attach the world point to the body when the push starts */
             double rel[3];

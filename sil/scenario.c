@@ -53,9 +53,31 @@ bool sil_faults_active(const sil_faults_t *f)
            bias || f->mass_scale != 1.0 || f->floor_friction >= 0.0;
 }
 
+/* [model]: the reference profile stands on Nao.proto's foot box unless a sole is given (the
+ * plant then names the conflict); its own keys are refused on the other profiles. */
+static int model_finish(sil_scenario_t *sc, char *err, size_t errlen)
+{
+    char loc[SIL_TEXT_LEN + 16];
+    uint32_t seen = sc->seen[SEC_MODEL];
+    uint32_t ref_only = (1u << MK_PID_I) | (1u << MK_PID_D) | (1u << MK_CONTACT_K) | (1u << MK_CONTACT_C);
+    if (sc->plant.servo == NAO_SERVO_REFERENCE) {
+        if (!(seen & (1u << MK_SOLE))) sc->plant.sole = NAO_SOLE_WEBOTS;
+        return 0;
+    }
+    if (seen & ref_only) {
+        where(sc, sc->section_line[SEC_MODEL], loc, sizeof loc);
+        snprintf(err, errlen, "%s: [model] pid_i_scale, pid_d_scale, contact_stiffness_scale and "
+                 "contact_damping_scale belong to profile = reference (this is %s)", loc,
+                 nao_servo_name(sc->plant.servo));
+        return 2;
+    }
+    return 0;
+}
+
 int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen)
 {
     char loc[SIL_TEXT_LEN + 16];
+    if (model_finish(sc, err, errlen) != 0) return 2;
     for (int s = 0; s < SEC_FIXED_COUNT; s++) {
         const key_t_ *t = scn_fixed_keys[s];
         for (int k = 0; t[k].key; k++) {
@@ -93,6 +115,10 @@ int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen)
             return 2;
         }
         p->at = site ? SIL_AT_SITE : point ? SIL_AT_POINT : SIL_AT_BODY;
+        if ((p->seen & (1u << PK_POINT_FIXED)) && !point) {
+            snprintf(err, errlen, "%s: [%s] point_fixed needs a point", loc, p->section);
+            return 2;
+        }
         if (2.0 * p->ramp_s > p->duration_s + 1e-12) {
             snprintf(err, errlen, "%s: [%s] ramp_s (%g s) must be at most half of duration_s (%g s)",
                      loc, p->section, p->ramp_s, p->duration_s);
@@ -232,6 +258,7 @@ static void json_push(FILE *f, const sil_push_t *p)
         if (p->at == SIL_AT_POINT) {
             fputs(", \"point_m\": ", f);
             json_vec3(f, p->point_m);
+            if (p->point_fixed) fputs(", \"point_fixed\": true", f);
         }
     }
     fputs(", \"start_s\": ", f);
@@ -347,6 +374,16 @@ static void json_body(const sil_scenario_t *sc, FILE *f, bool with_file)
     sil_json_num(f, sc->plant.torque_scale);
     fprintf(f, ", \"sole\": \"%s\", \"timestep_s\": ", nao_sole_name(sc->plant.sole));
     sil_json_num(f, sc->plant.timestep_s);
+    if (sc->plant.servo == NAO_SERVO_REFERENCE) { /* only there: other runs' echo unchanged */
+        fputs(", \"pid_i_scale\": ", f);
+        sil_json_num(f, sc->plant.pid_i_scale);
+        fputs(", \"pid_d_scale\": ", f);
+        sil_json_num(f, sc->plant.pid_d_scale);
+        fputs(", \"contact_stiffness_scale\": ", f);
+        sil_json_num(f, sc->plant.contact_stiffness_scale);
+        fputs(", \"contact_damping_scale\": ", f);
+        sil_json_num(f, sc->plant.contact_damping_scale);
+    }
     fputs("}", f);
     /* only with a fault: the echo (and run id) of a run without faults is unchanged */
     if (sil_faults_active(&sc->faults)) json_faults(f, &sc->faults);

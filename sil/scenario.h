@@ -55,11 +55,14 @@ typedef struct {
     char site[SIL_NAME_LEN];    /* SIL_AT_SITE: site name                               */
     char body[SIL_NAME_LEN];    /* SIL_AT_BODY: body (at its CoM); SIL_AT_POINT: body the
                                    point is attached to (default "torso")               */
-    double point_m[3];          /* SIL_AT_POINT: world point at start_s, m              */
+    double point_m[3];          /* SIL_AT_POINT: world point (at start_s, or fixed), m  */
     int site_line, body_line;   /* where site / body were given, for model look-up errors */
     double start_s;             /* push start, s of simulation time                     */
     double duration_s;          /* total duration including ramps, s                    */
     double ramp_s;              /* linear ramp up and down, s (0: a step)               */
+    bool point_fixed;           /* SIL_AT_POINT: the point stays fixed in the world (the
+                                   lever arm follows the body, as ODE's dBodyAddForceAtPos
+                                   each step); off: it moves with the body from start_s   */
     uint32_t seen;              /* bit per key: given (duplicate detection, required)   */
 } sil_push_t;
 

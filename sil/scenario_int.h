@@ -27,13 +27,16 @@ typedef struct {
 #define SC(f) offsetof(sil_scenario_t, f)
 #define PU(f) offsetof(sil_push_t, f)
 
+/* [model] keys, in k_model order (scenario_keys.c) */
+enum { MK_PROFILE, MK_STIFFNESS, MK_DAMPING, MK_TORQUE, MK_SOLE, MK_TIMESTEP, MK_PID_I, MK_PID_D,
+       MK_CONTACT_K, MK_CONTACT_C };
 enum { SEC_SCENARIO, SEC_SUPPORT, SEC_CPG, SEC_NOISE, SEC_BENCH, SEC_INJECT, SEC_MODEL, SEC_FAULTS,
        SEC_FIXED_COUNT };
 /* [faults] keys, in table order (scenario_keys.c) */
 enum { FK_LATENCY, FK_LOSS_RATE, FK_LOSS_SEED, FK_FSR, FK_FSR_FOOT, FK_FSR_CELL, FK_FSR_STUCK,
        FK_ACC_BIAS, FK_GYRO_BIAS, FK_ANGLE_BIAS, FK_MASS_SCALE, FK_MASS_BODY, FK_FRICTION };
 
-enum { PK_FORCE, PK_SITE, PK_BODY, PK_POINT, PK_START, PK_DURATION, PK_RAMP };
+enum { PK_FORCE, PK_SITE, PK_BODY, PK_POINT, PK_START, PK_DURATION, PK_RAMP, PK_POINT_FIXED };
 #define SIL_SCENARIO_MAX_BYTES 65536 /* a scenario is a few hundred bytes */
 
 /* The key tables (scenario_keys.c): one per fixed section, in SEC_* order, and [push*]. */

@@ -56,6 +56,10 @@ static const key_t_ k_model[] = {
     {"torque_scale", K_DOUBLE, SC(plant.torque_scale), 0, 0.0, 100.0, true, false},
     {"sole", K_SOLE, SC(plant.sole), 0, 0, 0, false, false},
     {"timestep_s", K_DOUBLE, SC(plant.timestep_s), 0, 0.0, 0.01, false, false},
+    {"pid_i_scale", K_DOUBLE, SC(plant.pid_i_scale), 0, 0.0, 100.0, false, false},
+    {"pid_d_scale", K_DOUBLE, SC(plant.pid_d_scale), 0, 0.0, 100.0, false, false},
+    {"contact_stiffness_scale", K_DOUBLE, SC(plant.contact_stiffness_scale), 0, 0.0, 100.0, true, false},
+    {"contact_damping_scale", K_DOUBLE, SC(plant.contact_damping_scale), 0, 0.0, 100.0, true, false},
     {NULL, K_DOUBLE, 0, 0, 0, 0, false, false}};
 /* in FK_* order (scenario_int.h) */
 static const key_t_ k_faults[] = {
@@ -81,6 +85,7 @@ const key_t_ scn_k_push[] = {
     {"start_s", K_DOUBLE, PU(start_s), 0, 0.0, 600.0, false, true},
     {"duration_s", K_DOUBLE, PU(duration_s), 0, 0.0, 60.0, true, true},
     {"ramp_s", K_DOUBLE, PU(ramp_s), 0, 0.0, 30.0, false, false},
+    {"point_fixed", K_BOOL, PU(point_fixed), 0, 0, 0, false, false},
     {NULL, K_DOUBLE, 0, 0, 0, 0, false, false}};
 
 /* Controller parameters a scenario section owns: one setting, one place. A [controller]
@@ -313,7 +318,7 @@ static bool set_value(const key_t_ *k, void *base, const char *value, char *msg,
         int v = k->kind == K_SERVO ? nao_servo_parse(value) : nao_sole_parse(value);
         if (v < 0) {
             snprintf(msg, len, "%s must be %s, got '%s'", k->key,
-                     k->kind == K_SERVO ? "motor or webots" : "nao or webots", value);
+                     k->kind == K_SERVO ? "motor, webots or reference" : "nao or webots", value);
             return false;
         }
         if (k->kind == K_SERVO) {

@@ -478,6 +478,7 @@ static bool faults_setup_model(run_t *r)
             if (m->geom_priority[g] > top) top = m->geom_priority[g];
         m->geom_friction[3 * r->sim.floor_geom] = f->floor_friction;
         m->geom_priority[r->sim.floor_geom] = top + 1;
+        nao_sim_reset(&r->sim); /* the contacts of the start state take the new friction */
     }
     if (edited) {
         mj_setConst(m, r->sim.d); /* subtree masses, invweights, ... of the new masses */
