@@ -670,25 +670,28 @@ static void ref_motor_rows(nao_sim_t *s)
     }
 }
 
-/* mj_forward with ODE's rows in place of MuJoCo's (the reference plant), else mj_forward. */
-void nao_sim_forward(nao_sim_t *s)
+void nao_ode_forward(const mjModel *m, mjData *d, const nao_ode_contact_t *c,
+                     void (*more_rows)(void *ctx), void *ctx)
 {
-    mjModel *m = s->m;
-    mjData *d = s->d;
-    if (s->plant.servo != NAO_SERVO_REFERENCE) {
-        mj_forward(m, d);
-        return;
-    }
     mj_fwdPosition(m, d);
     mj_sensorPos(m, d);
     mj_fwdVelocity(m, d);
     mj_sensorVel(m, d);
-    nao_ode_contact_rows(m, d, &s->ode);
-    ref_motor_rows(s);
+    nao_ode_contact_rows(m, d, c);
+    if (more_rows) more_rows(ctx);
     mj_fwdActuation(m, d);
     mj_fwdAcceleration(m, d);
     mj_fwdConstraint(m, d);
     mj_sensorAcc(m, d);
+}
+
+static void ref_motor_rows_cb(void *s) { ref_motor_rows((nao_sim_t *)s); }
+
+/* mj_forward with ODE's rows in place of MuJoCo's (the reference plant), else mj_forward. */
+void nao_sim_forward(nao_sim_t *s)
+{
+    if (s->plant.servo != NAO_SERVO_REFERENCE) mj_forward(s->m, s->d);
+    else nao_ode_forward(s->m, s->d, &s->ode, ref_motor_rows_cb, s);
 }
 
 /* One world step from a forwarded state: the applied forces and v* may have changed since

@@ -36,6 +36,12 @@ typedef struct {
  * step. Call between mj_fwdVelocity and mj_fwdConstraint. */
 void nao_ode_contact_rows(const mjModel *m, mjData *d, const nao_ode_contact_t *c);
 
+/* mj_forward with ODE's contact rows (and more_rows(ctx), if given, for rows of the caller's
+ * own, e.g. the joint motors) set between the velocity and the constraint stages. A step of
+ * ODE's kind is this forward, then mj_Euler. */
+void nao_ode_forward(const mjModel *m, mjData *d, const nao_ode_contact_t *c,
+                     void (*more_rows)(void *ctx), void *ctx);
+
 /* Sizes of the NAO scene (nao_sim_open checks them). */
 #define NAO_SIM_MAX_NQ 40
 #define NAO_SIM_MAX_NV 40

@@ -3,7 +3,7 @@
 # it is built and run as soon as that file exists.
 MODEL_TEST_NAMES := test_model_static test_model_stand
 ifneq ($(wildcard firmware/kin.c),)
-MODEL_TEST_NAMES += test_model_fk test_model_single test_model_rigid test_model_plants
+MODEL_TEST_NAMES += test_model_fk test_model_single test_model_rigid test_model_plants test_model_reference
 endif
 MODEL_TESTS := $(addprefix $(BUILD)/tests/model/,$(MODEL_TEST_NAMES))
 
