@@ -50,7 +50,7 @@ typedef struct {
 } nao_plant_t;
 
 /* The bench's default plant (docs/model.md "Plants": how it was chosen). */
-#define NAO_PLANT_DEFAULT_INIT {NAO_SERVO_WEBOTS, 1.0, 1.0, 1.0, NAO_SOLE_NAO, 0.0, 1.0, 1.0, 1.0, 1.0}
+#define NAO_PLANT_DEFAULT_INIT NAO_PLANT_REFERENCE_INIT
 /* Today's motor-data servo, for comparison. */
 #define NAO_PLANT_MOTOR_INIT {NAO_SERVO_MOTOR, 1.0, 1.0, 1.0, NAO_SOLE_NAO, 0.0, 1.0, 1.0, 1.0, 1.0}
 /* The paper's own simulator set-up (docs/model.md "The reference plant"). */

@@ -644,6 +644,9 @@ void nao_ode_contact_rows(const mjModel *m, mjData *d, const nao_ode_contact_t *
         d->efc_R[r] = cfm / h;
         d->efc_D[r] = h / cfm;
         d->efc_aref[r] = (target - vn) / h;
+        /* the solver's cone is the regularised one, mu sqrt(R_friction / R_normal) (MuJoCo's
+         * mj_makeImpedance): with ODE's R it must be set again, else it is not mu's */
+        d->contact[i].mu = con->friction[0] * sqrt(c->world_cfm / cfm);
         /* friction rows: no sliding, softened by the world's CFM */
         for (int k = 1; k < con->dim; k++) {
             d->efc_R[r + k] = c->world_cfm / h;

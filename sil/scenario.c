@@ -53,17 +53,17 @@ bool sil_faults_active(const sil_faults_t *f)
            bias || f->mass_scale != 1.0 || f->floor_friction >= 0.0;
 }
 
-/* [model]: the reference profile stands on Nao.proto's foot box unless a sole is given (the
- * plant then names the conflict); its own keys are refused on the other profiles. */
+/* [model]: the sole follows the profile unless given (reference: Nao.proto's foot box, the
+ * plant names a conflict; motor, webots: the NAO's sole); the reference's own keys are
+ * refused on the other profiles. */
 static int model_finish(sil_scenario_t *sc, char *err, size_t errlen)
 {
     char loc[SIL_TEXT_LEN + 16];
     uint32_t seen = sc->seen[SEC_MODEL];
     uint32_t ref_only = (1u << MK_PID_I) | (1u << MK_PID_D) | (1u << MK_CONTACT_K) | (1u << MK_CONTACT_C);
-    if (sc->plant.servo == NAO_SERVO_REFERENCE) {
-        if (!(seen & (1u << MK_SOLE))) sc->plant.sole = NAO_SOLE_WEBOTS;
-        return 0;
-    }
+    if (!(seen & (1u << MK_SOLE)))
+        sc->plant.sole = sc->plant.servo == NAO_SERVO_REFERENCE ? NAO_SOLE_WEBOTS : NAO_SOLE_NAO;
+    if (sc->plant.servo == NAO_SERVO_REFERENCE) return 0;
     if (seen & ref_only) {
         where(sc, sc->section_line[SEC_MODEL], loc, sizeof loc);
         snprintf(err, errlen, "%s: [model] pid_i_scale, pid_d_scale, contact_stiffness_scale and "

@@ -5,6 +5,8 @@
  *  - bounce: a box (tests/model/box_drop.xml) that hits the floor faster than the bounce
  *    velocity leaves it at the solution of ODE's rows with the target 0.3 x its approach
  *    speed (0.3 minus the CFM's softening); slower, with the target ERP depth / h: no bounce;
+ *  - friction: the box sticks below mu m g and slides above it with mu times the normal force
+ *    (the solver's regularised cone set consistently with ODE's rows);
  *  - the joint motor: a loaded joint is held while the load is below maxTorque, and slips
  *    with the motor row at exactly maxTorque above it;
  *  - the PID: the joint's discrete step response equals Webots' formula stepped by hand. */
@@ -125,6 +127,64 @@ static void test_bounce(void)
     CHECK(v < 0.3 * a, "2 mm/s: rebound %.6f m/s (no bounce below the bounce velocity)", v);
 }
 
+/* The box resting on the floor, pulled along x at its CoM by load x mu m g: it sticks below
+ * mu (the friction rows carry the load), and above it slides with the friction force on the
+ * cone, mu times the normal force. mu = 0.5 here: at the feet's 7 the pull would tip the box
+ * over its edge (at 48 N) before it slides. */
+static void test_friction(void)
+{
+    char err[1000];
+    mjModel *m = mj_loadXML("tests/model/box_drop.xml", NULL, err, (int)sizeof err);
+    CHECK(m != NULL, "box_drop.xml: %s", err);
+    if (!m) return;
+    nao_ode_contact_t c = {NAO_REF_CONTACT_K_N_M, NAO_REF_CONTACT_C_N_S_M, NAO_REF_WORLD_CFM,
+                           NAO_REF_BOUNCE, NAO_REF_BOUNCE_VEL_M_S, {-1, -1}};
+    const double mu = 0.5, w = 1.0 * G;
+    m->geom_friction[3 * mj_name2id(m, mjOBJ_GEOM, "box")] = mu;
+    m->geom_friction[3 * mj_name2id(m, mjOBJ_GEOM, "floor")] = mu;
+    for (int pass = 0; pass < 2; pass++) {
+        mjData *d = mj_makeData(m);
+        double load = pass == 0 ? 0.9 : 1.1;
+        d->qpos[2] = 0.015 - 0.0003;
+        for (int k = 0; k < 100; k++) { /* settle */
+            nao_ode_forward(m, d, &c, NULL, NULL);
+            mj_Euler(m, d);
+        }
+        d->xfrc_applied[6 * 1 + 0] = load * mu * w;
+        double x0 = d->qpos[0], worst = 0.0, ft = 0.0, fn = 0.0;
+        int airborne = 0;
+        for (int k = 0; k < 30; k++) {
+            nao_ode_forward(m, d, &c, NULL, NULL);
+            ft = fn = 0.0;
+            for (int i = 0; i < d->ncon; i++) {
+                mjtNum f[6];
+                mj_contactForce(m, d, i, f);
+                fn += f[0];
+                ft += hypot(f[1], f[2]);
+            }
+            if (d->ncon == 0) airborne++;
+            else if (k > 0) /* its first step still carries the start */
+                worst = fmax(worst, pass == 0 ? fabs(ft - load * mu * w) / (load * mu * w)
+                                              : fabs(ft - mu * fn) / (mu * fn));
+            mj_Euler(m, d);
+        }
+        double dx = d->qpos[0] - x0;
+        printf("box pulled at %.1f x mu m g: worst friction error %.2g (of the load sticking, of mu x "
+               "normal sliding), moved %.4f m in 0.3 s, %d of 30 steps without contact\n", load, worst,
+               dx, airborne);
+        if (pass == 0) {
+            CHECK(worst < 0.01, "sticking: friction off the load by %.2g", worst);
+            CHECK(fabs(dx) < 1e-4, "sticking box moved %.5f m", dx);
+        } else {
+            /* sliding box: a = (1.1 - 1) mu g, 22 mm in 0.3 s */
+            CHECK(worst < 1e-6, "sliding: friction off mu x normal by %.2g", worst);
+            CHECK(fabs(dx - 0.5 * 0.1 * mu * G * 0.09) < 0.005, "the box slid %.4f m, not 22 mm", dx);
+        }
+        mj_deleteData(d);
+    }
+    mj_deleteModel(m);
+}
+
 /* The motor row of HeadYaw on the standing robot against an external torque. */
 static void test_motor(void)
 {
@@ -212,6 +272,7 @@ int main(void)
     test_sink(1.0);
     test_sink(2.0);
     test_bounce();
+    test_friction();
     test_motor();
     test_pid(1.0, 1.0);
     test_pid(0.0, 0.0);
