@@ -170,6 +170,28 @@ def outcome(m):
     return ", ".join(e[1] for e in sorted(events)) if events else "stayed up"
 
 
+# The calibration criteria of the default plant (docs/calibration.md §0, written before any
+# controller run on it was judged): the paper's baseline angles and the 30 % band around them.
+CAL_DS_LEAN_RAD = 0.10
+CAL_DS_SWING_RAD = 0.13
+CAL_TOL = 0.30
+
+
+def calibration(no_ds, no_ss):
+    """The baselines (runs without the CPG) against the written criteria."""
+    lean, swing = no_ds["forward_lean_rad"] or 0.0, no_ds["backward_swing_mag_rad"] or 0.0
+    ok = (not no_ds["fell"] and abs(lean - CAL_DS_LEAN_RAD) <= CAL_TOL * CAL_DS_LEAN_RAD and
+          abs(swing - CAL_DS_SWING_RAD) <= CAL_TOL * CAL_DS_SWING_RAD and
+          no_ds["settle_time_s"] is not None)
+    foot = no_ss["swing_foot"] or "swing"
+    return [("calibration: the double-support baseline leans and swings back within 30 % of "
+             "+0.10 / -0.13 rad, then settles", ok,
+             "lean %+.3f rad, swing %+.3f rad, %s, settles %s" % (
+                 lean, -swing, outcome(no_ds), _fmt(no_ds["settle_time_s"], " s", 2))),
+            ("calibration: the single-support baseline puts the %s foot down and does not fall" % foot,
+             bool(no_ss["swing_foot_touchdown"]) and not no_ss["fell"], outcome(no_ss))]
+
+
 def claims_ds(no, yes):
     """Double-support claims; no/yes are the metrics without/with the CPG."""
     out = []
@@ -752,7 +774,8 @@ def build(sil_dir, model, render_bin, do_render, do_plots=True, jobs=None, video
     print("sil-report: figures of %d of %d run pairs redrawn (%d unchanged), %d worker(s)" % (
         len(todo), len(pairs), len(pairs) - len(todo), jobs if todo else 0))
 
-    claims = (claims_ds(paper["ds_push_x"][False][3], paper["ds_push_x"][True][3]) +
+    claims = (calibration(paper["ds_push_x"][False][3], paper["ss_left_push_y"][False][3]) +
+              claims_ds(paper["ds_push_x"][False][3], paper["ds_push_x"][True][3]) +
               claims_ss(paper["ss_left_push_y"][False][3], paper["ss_left_push_y"][True][3]))
     extra_rows = []
     n_worse = 0
