@@ -4,13 +4,14 @@
 usage: sil/tools/plant_map.py [--jobs N] [--out DIR] [--quick] [--set key=value ...]
 
 For every plant of the grid (actuator profile x stiffness scale x sole; docs/model.md
-"Plants") it runs the paper's two experiments WITHOUT the CPG and judges each against the
+"Plants") it runs the paper's two experiments (as the reference simulator sets them up)
+WITHOUT the CPG and judges each against the
 criteria of docs/calibration.md, written before any controller run was judged:
 
   double support (ds_push_x_nocpg.ini, 15 N +x at the torso CoM for 0.25 s):
       the robot stays up, leans forward with the push (forward lean >= 0.05 rad), swings
       back (backward swing >= 0.05 rad) and settles within the run;
-  single support (ss_left_push_y_nocpg.ini, 7 N +y at the left shoulder for 0.5 s):
+  single support (ss_left_push_y_nocpg.ini, 7 N +y at the world point (0, 0.15, 0.4) m, 0.5 s):
       the lifted (right) foot lands and the robot does not fall.
 
 Outputs in DIR (default build/plant_map): one run folder per point, results.csv and
@@ -42,15 +43,19 @@ DS_MIN_FORWARD_LEAN_RAD = 0.05
 DS_MIN_BACKWARD_SWING_RAD = 0.05
 
 GRID = {
+    "reference": (0.1, 0.2, 0.5, 1, 2, 5),
     "motor": (0.5, 1, 2, 5, 10, 20),
     "webots": (0.05, 0.1, 0.2, 0.5, 1, 2),
 }
 QUICK_GRID = {"motor": (1, 10), "webots": (0.1, 1)}
 # Static stiffness of the leg pitch joints at scale 1 (N m/rad): the motor-data kp of the
 # 1B motors (models/nao.xml), and kv P of the webots law (models/nao_sim.h: kv 100 N m s/rad,
-# P 10 1/s). Plotting against it puts both profiles on one physical axis.
-PITCH_STIFFNESS_NM_RAD = {"motor": 50.21, "webots": 1000.0}
-SOLES = ("nao", "webots")
+# P 10 1/s), and P / CFM of the reference's motor row (P 150 1/s, CFM 1e-5: its proportional
+# part; the integral term makes it stiffer still). Plotting against it puts the profiles on one
+# physical axis.
+PITCH_STIFFNESS_NM_RAD = {"motor": 50.21, "webots": 1000.0, "reference": 1.5e7}
+# The soles each profile is mapped on (the reference stands on Nao.proto's foot box only).
+SOLES = {"reference": ("webots",), "motor": ("nao", "webots"), "webots": ("nao", "webots")}
 
 
 def point_name(profile, stiffness, sole, exp):
@@ -111,9 +116,9 @@ def plot(rows, path):
                "up, swings back": "tab:green", "foot lands": "tab:green",
                "stays on one foot": "tab:orange"}
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
-    lines = [(p, s) for p in GRID for s in SOLES]
+    lines = [(p, s) for p in GRID for s in SOLES[p]]
     for ax, exp, title in ((axes[0], "ds", "double support, 15 N +x at the torso CoM, 0.25 s"),
-                           (axes[1], "ss", "single support, 7 N +y at the left shoulder, 0.5 s")):
+                           (axes[1], "ss", "single support, 7 N +y at (0, 0.15, 0.4) m, 0.5 s")):
         for i, (p, s) in enumerate(lines):
             pts = sorted((r for r in rows if r.get("experiment") == exp and r["profile"] == p
                           and r["sole"] == s), key=lambda r: r["stiffness_scale"])
@@ -147,7 +152,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     grid = QUICK_GRID if a.quick else GRID
     os.makedirs(a.out, exist_ok=True)
-    jobs = [(p, k, s, e, a.out, a.set) for p in grid for k in grid[p] for s in SOLES
+    jobs = [(p, k, s, e, a.out, a.set) for p in grid for k in grid[p] for s in SOLES[p]
             for e in EXPERIMENTS]
     with cf.ProcessPoolExecutor(max_workers=max(1, a.jobs)) as ex:
         rows = list(ex.map(run_point, jobs))

@@ -103,6 +103,17 @@ sweep: deps $(SIL_BINS) ## push-recovery map by bisection (both supports, 12 dir
 	  mv docs/figures/push_recovery_map.png.tmp docs/figures/push_recovery_map.png && \
 	  echo "  wrote docs/figures/push_recovery_map.png"; fi
 
+# make sensitivity: the single-support result with its sensitivity (docs/calibration.md): the
+# paper's single-support pair on the reference plant over push force x contact spring and
+# damper x PID terms (792 runs, sil/sweeps/ss_sensitivity.sweep), its table and
+# docs/figures/ss_sensitivity.png.
+.PHONY: sensitivity
+sensitivity: deps $(SIL_BINS) ## single-support touchdown against force x contact x PID (docs/figures/ss_sensitivity.png)
+	$(Q)$(SIL_RUN_ENV) $(PYTHON) sil/tools/sil_sweep.py sil/sweeps/ss_sensitivity.sweep --out $(BUILD)/sweep/ss_sensitivity $(SWEEP_ARGS)
+	$(Q)$(PYTHON) sil/tools/sensitivity_map.py $(BUILD)/sweep/ss_sensitivity/results.csv \
+	  --table $(BUILD)/sweep/ss_sensitivity/sensitivity.md --figure docs/figures/ss_sensitivity.png
+	@echo "  wrote $(BUILD)/sweep/ss_sensitivity/sensitivity.md and docs/figures/ss_sensitivity.png"
+
 # The test (tests/sweep/sweep.sh): a 4-run threshold sweep on the local pool and through a
 # Dask scheduler with two workers on 127.0.0.1; the same results.csv; rerun; bad files.
 TEST_SCRIPTS += "$(SIL_RUN_ENV) PYTHON=$(PYTHON) SWEEP_TEST_OUT=$(CURDIR)/$(BUILD)/tests/sweep sh tests/sweep/sweep.sh"
