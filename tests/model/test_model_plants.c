@@ -79,7 +79,9 @@ static double head_step_speed(double step_rad, double *p_per_s, double *vmax)
 int main(void)
 {
     for (int servo = 0; servo < NAO_SERVO_COUNT; servo++)
-        for (int sole = 0; sole < NAO_SOLE_COUNT; sole++) stand((nao_servo_law_t)servo, (nao_sole_t)sole);
+        for (int sole = 0; sole < NAO_SOLE_COUNT; sole++)
+            if (servo != NAO_SERVO_REFERENCE || sole == NAO_SOLE_WEBOTS) /* its only sole */
+                stand((nao_servo_law_t)servo, (nao_sole_t)sole);
 
     double pgain, vmax;
     double v_small = head_step_speed(0.05, &pgain, &vmax);
@@ -115,6 +117,7 @@ int main(void)
         nao_sim_close(&s);
     }
     CHECK(nao_servo_parse("webots") == NAO_SERVO_WEBOTS && nao_servo_parse("rigid") < 0, "servo names");
+    CHECK(nao_servo_parse("reference") == NAO_SERVO_REFERENCE, "servo names");
     CHECK(nao_sole_parse("nao") == NAO_SOLE_NAO && nao_sole_parse("") < 0, "sole names");
     return finish("test_model_plants");
 }

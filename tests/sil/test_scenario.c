@@ -256,7 +256,17 @@ static void test_model_section(void **st)
     assert_int_equal(sc.plant.sole, NAO_SOLE_WEBOTS);
     assert_true(sc.plant.stiffness_scale == 2.5 && sc.plant.damping_scale == 0.5);
     assert_true(sc.plant.torque_scale == 0.31 && sc.plant.timestep_s == 0.001);
-    expect_err(BASE "[model]\nprofile = rigid\n", 8, "profile must be motor or webots, got 'rigid'");
+    expect_err(BASE "[model]\nprofile = rigid\n", 8, "profile must be motor, webots or reference, got 'rigid'");
+    /* the sole follows the profile unless given; the reference's own keys are its own */
+    assert_int_equal(parse(BASE "[model]\nprofile = webots\n"), 0);
+    assert_int_equal(sc.plant.sole, NAO_SOLE_NAO);
+    assert_int_equal(parse(BASE "[model]\nprofile = reference\npid_i_scale = 0\npid_d_scale = 0\n"
+                                "contact_stiffness_scale = 2\ncontact_damping_scale = 0.5\n"), 0);
+    assert_int_equal(sc.plant.sole, NAO_SOLE_WEBOTS);
+    assert_true(sc.plant.pid_i_scale == 0.0 && sc.plant.pid_d_scale == 0.0);
+    assert_true(sc.plant.contact_stiffness_scale == 2.0 && sc.plant.contact_damping_scale == 0.5);
+    expect_err(BASE "[model]\nprofile = motor\npid_d_scale = 0\n", 7, "belong to profile = reference");
+    expect_err(BASE "[model]\ncontact_damping_scale = 0\n", 8, "contact_damping_scale");
     expect_err(BASE "[model]\nsole = flat\n", 8, "sole must be nao or webots");
     expect_err(BASE "[model]\nstiffness_scale = 0\n", 8, "stiffness_scale");
     expect_err(BASE "[model]\ntimestep_s = 0.02\n", 8, "timestep_s");
@@ -346,13 +356,18 @@ static void test_paper_scenarios(void **st)
     assert_true(sc.push[0].force_n[0] == 15.0 && sc.push[0].force_n[1] == 0.0);
     assert_string_equal(sc.push[0].site, "torso_com");
     assert_true(fabs(sc.push[0].duration_s - 0.25) < 1e-12);
-    assert_true(sc.push[0].start_s >= 2.0 + 3.0 - 1e-9); /* 3 s after the 2 s stand-up */
+    assert_true(fabs(sc.push[0].start_s - 3.0) < 1e-12); /* 1 s after the 2 s stand-up (the reference) */
+    assert_int_equal(sc.plant.servo, NAO_SERVO_REFERENCE);
     assert_int_equal(sil_scenario_load(&sc, "sil/scenarios/ss_left_push_y_cpg.ini", err, sizeof err), 0);
     assert_int_equal(sil_scenario_finish(&sc, err, sizeof err), 0);
     assert_int_equal(sc.support, SIL_SUPPORT_LEFT);
     assert_true(sc.cpg_enabled);
     assert_true(sc.push[0].force_n[1] == 7.0 && fabs(sc.push[0].duration_s - 0.5) < 1e-12);
-    assert_string_equal(sc.push[0].site, "l_shoulder");
+    /* the reference's push: at the fixed world point (0, 0.15, 0.4) m, from 5.00 s */
+    assert_int_equal(sc.push[0].at, SIL_AT_POINT);
+    assert_true(sc.push[0].point_fixed);
+    assert_true(sc.push[0].point_m[0] == 0.0 && sc.push[0].point_m[1] == 0.15 && sc.push[0].point_m[2] == 0.4);
+    assert_true(fabs(sc.push[0].start_s - 5.0) < 1e-12);
     /* on one foot before the push: request + 1 s shift + 1 s lift */
     assert_true(sc.push[0].start_s >= sc.support_request_s + 2.0);
 }

@@ -134,8 +134,11 @@ def make_run(folder, axis="x", support="double", cpg=False, profile=(), smooth=N
 DS_NOCPG = [(3.0, 0.05), (3.5, -0.08), (4.2, 0.02), (5.0, 0.004)]
 # CPG double support: forward 0.06, back -0.03, settles at 4.10 s.
 DS_CPG = [(3.0, 0.06), (3.6, -0.03), (3.8, 0.015), (4.1, -0.002)]
-# CPG double support that fails the claim: back -0.05 (more than half of 0.08).
-DS_CPG_BAD = [(3.0, 0.06), (3.6, -0.05), (4.1, 0.0)]
+# CPG double support that fails the claim: back -0.08 (more than half of the paper set's 0.13).
+DS_CPG_BAD = [(3.0, 0.06), (3.6, -0.08), (4.1, 0.0)]
+# The paper set's baseline double support meets the plant's calibration criteria (report.py
+# calibration(): within 30 % of +0.10 / -0.13 rad): forward 0.10, back -0.13, settles at 5.00 s.
+DS_NOCPG_PAPER = [(3.0, 0.10), (3.5, -0.13), (4.2, 0.02), (5.0, 0.004)]
 SS_NOCPG = [(5.0, 0.04), (5.6, -0.09), (6.5, -0.06)]
 SS_CPG = [(5.0, 0.05), (5.7, -0.02), (6.4, 0.0)]
 
@@ -143,11 +146,11 @@ SS_CPG = [(5.0, 0.05), (5.7, -0.02), (6.4, 0.0)]
 def paper_set(sil_dir, ds_cpg_profile=DS_CPG, ss_cpg_touchdown=False, smooth=False):
     """The four paper runs under sil_dir, named <experiment>_cpg / <experiment>_nocpg."""
     if smooth:
-        make_run(os.path.join(sil_dir, "ds_push_x_nocpg"), smooth=(0.08, 0.8, 6.0))
+        make_run(os.path.join(sil_dir, "ds_push_x_nocpg"), smooth=(0.145, 1.8, 6.0))
         make_run(os.path.join(sil_dir, "ds_push_x_cpg"), cpg=True, cpg_peak=0.9,
                  smooth=(0.05, 0.3, 4.0))
     else:
-        make_run(os.path.join(sil_dir, "ds_push_x_nocpg"), profile=DS_NOCPG)
+        make_run(os.path.join(sil_dir, "ds_push_x_nocpg"), profile=DS_NOCPG_PAPER)
         make_run(os.path.join(sil_dir, "ds_push_x_cpg"), cpg=True, cpg_peak=0.9,
                  profile=ds_cpg_profile)
     ss = dict(axis="y", support="left", push_start=5.0, push_dur=0.5, force=7.0, t_end=9.0)

@@ -64,15 +64,15 @@ class Claims(unittest.TestCase):
         r = run_report(self.sil, "--no-render", "--plots", "--claims")
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         c = claims_table(self.read_md())
-        self.assertEqual(len(c), 6)
+        self.assertEqual(len(c), 8)   # calibration 2 + ds 3 + ss 3
         self.assertEqual(set(c.values()), {"yes"})
         md = self.read_md()
         # the numbers behind the claims: synth.DS_* backward swings and settle times
-        self.assertIn("backward swing -0.0300 rad with CPG vs -0.0800 rad without", md)
+        self.assertIn("backward swing -0.0300 rad with CPG vs -0.1300 rad without", md)
         self.assertIn("0.85 s with CPG vs 1.75 s without", md)
         self.assertIn("right foot down at 6.10 s", md)
-        self.assertIn("- Without the CPG: leaned 0.050 rad with the push (at 3.00 s), swung back "
-                      "to -0.080 rad against it (at 3.50 s), settled 1.75 s after the push.", md)
+        self.assertIn("- Without the CPG: leaned 0.100 rad with the push (at 3.00 s), swung back "
+                      "to -0.130 rad against it (at 3.50 s), settled 1.75 s after the push.", md)
         for f in ("ds_push_x_overlay.png", "ss_left_push_y_overlay.png",
                   "ds_push_x_cpg_panels.png", "ss_left_push_y_nocpg_panels.png"):
             self.assertTrue(os.path.isfile(os.path.join(self.sil, "figures", f)), f)
@@ -81,7 +81,7 @@ class Claims(unittest.TestCase):
         import json
         with open(os.path.join(self.sil, "claims.json")) as f:
             cj = json.load(f)["claims"]
-        self.assertEqual([c["holds"] for c in cj], [True] * 6)
+        self.assertEqual([c["holds"] for c in cj], [True] * 8)
 
     def test_backward_swing_claim_fails(self):
         synth.paper_set(self.sil, ds_cpg_profile=synth.DS_CPG_BAD)
@@ -92,7 +92,7 @@ class Claims(unittest.TestCase):
         self.assertEqual(c["double support: with the CPG the backward swing is at most half of "
                            "that without"], "NO")
         self.assertEqual(c["double support: the robot stays up in both runs"], "yes")
-        self.assertIn("-0.0500 rad with CPG vs -0.0800 rad without (ratio 0.62", self.read_md())
+        self.assertIn("-0.0800 rad with CPG vs -0.1300 rad without (ratio 0.62", self.read_md())
         # without --claims the same inputs are a successful report
         self.assertEqual(run_report(self.sil, "--no-render").returncode, 0)
 
@@ -152,7 +152,7 @@ class Claims(unittest.TestCase):
         self.assertTrue(rows[1].startswith("| ds_push_y ") and rows[1].endswith("| **yes** |"))
         self.assertIn("fell at 4.00 s", rows[1])
         c = claims_table(md)
-        self.assertEqual(len(c), 8)   # ds 3 + ss 3 + the two "other pushes" claims
+        self.assertEqual(len(c), 10)  # calibration 2 + ds 3 + ss 3 + the two "other pushes" claims
         self.assertTrue(any(k.startswith("other pushes") and v == "NO" for k, v in c.items()))
         self.assertIn("1 of 2 extra pairs worse", md)
 
@@ -327,7 +327,7 @@ class WithRendering(unittest.TestCase):
             self.assertFalse([f for f in figs if ".raw" in f or ".tmp" in f])
             md = open(os.path.join(sil, "report.md")).read()
             self.assertEqual([f for f in figs if "(figures/%s)" % f not in md], [])
-            self.assertIn("6 of 6 claims hold", r.stdout)
+            self.assertIn("8 of 8 claims hold", r.stdout)
             cmd.append("SIL_REPORT_FLAGS=--no-plots")
             r = subprocess.run(cmd + ["CLAIMS=1"], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, universal_newlines=True)
