@@ -169,7 +169,7 @@ plant-map: deps $(SIL_BINS) ## the baseline map of the plants (docs/calibration.
 	@echo "  wrote $(PLANT_MAP_DIR)/results.csv and docs/figures/plant_map.png"
 
 # ---- make bench ------------------------------------------------------------------------------
-sil-bench: deps $(SIL_BINS) ## (part of bench) SIL real-time factor of a 10 s run: both modes, both plants
+sil-bench: deps $(SIL_BINS) ## (part of bench) SIL real-time factor of a 10 s run: both modes, every plant
 	$(Q)$(SIL_RUN_ENV) $(PYTHON) sil/tools/sil_bench.py --out $(BUILD)/sil-bench $(if $(SIL_BENCH_REPEAT),--repeat $(SIL_BENCH_REPEAT))
 BENCH_TARGETS += sil-bench
 

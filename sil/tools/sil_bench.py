@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """sil-bench (make bench): the SIL real-time factor of a 10 s paper scenario in both transport
 modes (two processes over LCM udpm in a private namespace; one process over memq://, --inproc)
-on both plants (webots, the default, and motor), with the per-tick split: physics (MuJoCo
+on every plant (reference, the default; webots; motor), with the per-tick split: physics (MuJoCo
 steps and the sensor emulation), transport (round trip minus ctl_step), ctl_step, and MuJoCo's
 own stage timers. Writes OUT/<plant>_<mode>/ (each a run folder) and OUT/bench.json; prints
 one row per case, the udpm round trip hop by hop (run.json transport_hops_us, median and 99th
@@ -19,7 +19,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENARIO = os.path.join(ROOT, "sil", "scenarios", "ds_push_x_cpg.ini")
-CASES = [(plant, mode) for plant in ("webots", "motor") for mode in ("udpm", "inproc")]
+CASES = [(plant, mode) for plant in ("reference", "webots", "motor") for mode in ("udpm", "inproc")]
 
 
 def run_case(out, plant, mode, duration_s):
