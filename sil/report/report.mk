@@ -47,8 +47,8 @@ nao-picture: deps $(SIL_RENDER) ## render docs/figures/nao_standing.png
 	@echo "  wrote docs/figures/nao_standing.png"
 
 SIL_DOCS_FIGURES := $(foreach e,ds_push_x ss_left_push_y,$(foreach f,overlay snapshots nocpg_panels cpg_panels,$(e)_$(f).png))
-# and, when present, each paper experiment on the other plant (docs/calibration.md)
-SIL_DOCS_EXTRA_FIGURES := ds_push_x_motor_overlay.png ss_left_push_y_webots_overlay.png
+# and, when present, each paper experiment on the plant it was judged on until 2026-12-21
+SIL_DOCS_EXTRA_FIGURES := ds_push_x_webots_overlay.png ss_left_push_y_motor_overlay.png
 sil-docs-figures: ## copy the report's figures to docs/figures/sil_*.png
 	$(Q)for f in $(SIL_DOCS_FIGURES); do \
 	  test -f $(SIL_REPORT_DIR)/figures/$$f || { echo "sil-docs-figures: no $(SIL_REPORT_DIR)/figures/$$f (run make sil)"; exit 1; }; \
