@@ -120,3 +120,4 @@ TEST_SCRIPTS += "$(SIL_RUN_ENV) PYTHON=$(PYTHON) SWEEP_TEST_OUT=$(CURDIR)/$(BUIL
 
 # The test of make step-check's tolerances and of one real pair (tests/sil_tools/).
 TEST_SCRIPTS += "$(SIL_RUN_ENV) $(PYTHON) tests/sil_tools/test_step_check.py"
+TEST_SCRIPTS += "$(PYTHON) tests/sil_tools/test_sensitivity_map.py"
