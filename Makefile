@@ -9,12 +9,22 @@
 ##> PYTHON=...          the scripts' interpreter (default Debian's /usr/bin/python3)
 ##> PARAMS_DESIGNED=pso with params: the firmware flies the PSO vector, not the published one
 ##> BENCH_SEEDS=N       with bench: seeds 1..N of the PSO quality distribution (default 100)
+##> CTL_TICK_US=12000   build everything at NAO V6 LoLA's 12 ms tick, into build/t12/ (default 10000: build/)
 #
 # Each directory contributes a fragment (<dir>/<dir>.mk) that appends to the
 # aggregate variables below; nothing in a fragment is built unless a target needs it.
 
 .DEFAULT_GOAL := all
+# The controller tick is a build choice (firmware/ctl_io.h): the default 10 ms builds into
+# build/, any other tick into its own tree (12000 -> build/t12/), so that both coexist.
+CTL_TICK_US ?= 10000
+ifeq ($(CTL_TICK_US),10000)
 BUILD   := build
+TICK_CPPFLAGS :=
+else
+BUILD   := build/t$(patsubst %000,%,$(CTL_TICK_US))
+TICK_CPPFLAGS := -DCTL_TICK_US=$(CTL_TICK_US)u
+endif
 
 ifeq ($(V),1)
 Q :=
@@ -34,7 +44,7 @@ FW_WARN := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion \
 # Host builds of firmware code and its tests: sanitizers on.
 SAN       := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 HOST_OPT  := -O2 -g
-FW_INC    := -Ifirmware
+FW_INC    := -Ifirmware $(TICK_CPPFLAGS)
 
 # Aggregates filled by the fragments.
 ALL_TARGETS     :=

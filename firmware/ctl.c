@@ -1,17 +1,18 @@
-/* The 100 Hz controller tick; see ctl.h and docs/controller.md. */
+/* The controller tick (100 Hz by default, CTL_TICK_US); see ctl.h and docs/controller.md. */
 #include "ctl.h"
 
 #include <math.h>
 #include <stddef.h>
 
-#include "cpg_params.h"
+#include "cpg_params_tick.h"
 
 #if CPG_PARAMS_DT_US != CTL_TICK_US
 #error "cpg_params.h was designed for another step than the controller tick CTL_TICK_US"
 #endif
 
-/* Free-pulse peak horizon: 5 s, as in the pulse fitness (docs/sources.md §9.2). */
-#define CTL_PEAK_STEPS 500u
+/* Free-pulse peak horizon: 5 s, as in the pulse fitness (docs/sources.md §9.2), in ticks
+ * (500 at 10 ms, 417 at 12 ms: the host tools' FIT_PULSE_STEPS). */
+#define CTL_PEAK_STEPS ((5000000u + CTL_TICK_US / 2u) / CTL_TICK_US)
 
 /* ------------------------------------------------------------------ parameters */
 

@@ -1,4 +1,5 @@
-/* Controller tick interface: what goes into ctl_step() every 10 ms and what comes out.
+/* Controller tick interface: what goes into ctl_step() every tick (CTL_TICK_US, 10 ms by
+ * default) and what comes out.
  *
  * These structs are the contract between the firmware, the LCM adapter (sil/) and the
  * tests. Frames: torso frame, x forward, y left, z up; "ground" frame: origin at the
@@ -14,9 +15,15 @@
 /* The controller tick: the one constant every part uses (firmware, bench, model). The
  * others are derived from CTL_TICK_US: CTL_TICK_S here, the bench's and the model's
  * double-precision ticks as (double)CTL_TICK_US / 1e6 (the double nearest 0.01 s, which
- * (double)CTL_TICK_S is not). */
+ * (double)CTL_TICK_S is not).
+ * A build choice: 10000 (100 Hz, the paper's) by default; `make CTL_TICK_US=12000` builds
+ * everything at NAO V6 LoLA's 12 ms (83.3 Hz) into build/t12/ with -DCTL_TICK_US=12000u and
+ * the CPG parameters designed for that step (cpg_params_tick.h). Every time constant of the
+ * controller is a parameter in seconds, turned into ticks at ctl_init. */
+#ifndef CTL_TICK_US
 #define CTL_TICK_US 10000u
-#define CTL_TICK_S ((float)CTL_TICK_US / 1e6f) /* 0.01f exactly: a correctly rounded quotient */
+#endif
+#define CTL_TICK_S ((float)CTL_TICK_US / 1e6f) /* 0.01f / 0.012f: a correctly rounded quotient */
 
 /* Support mode the robot is asked to be in. The posture sequencer moves between them. */
 typedef enum {
@@ -39,7 +46,7 @@ typedef enum {
 } ctl_status_t;
 
 typedef struct {
-    uint32_t seq;                          /* sensor frame number, +1 per 10 ms tick     */
+    uint32_t seq;                          /* sensor frame number, +1 per tick           */
     float joint_rad[NAO_JOINT_COUNT];      /* measured joint angles, nao_joint_t order    */
     float fsr_n[NAO_FSR_COUNT];            /* foot sensor normal forces, N, >= 0          */
     float acc_m_s2[3];                     /* torso accelerometer, specific force, torso

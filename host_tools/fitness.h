@@ -16,9 +16,12 @@
 
 #define FIT_DT_US         ((int)CTL_TICK_US) /* integration step: the controller tick, us */
 #define FIT_DT_S          CTL_TICK_S         /* the same in s (ctl_io.h)                   */
-#define FIT_PULSE_STEPS   500     /* hand-built fitness horizon: 5 s               */
-#define FIT_WINDOW        100     /* cut-off window and direction samples (1 s)     */
-#define FIT_CORR_N        512     /* correlation fitness: samples (5.12 s)          */
+/* The fitness's durations are in seconds (the pulse's defined shape is a continuous-time
+ * one); in samples of the build's tick, rounded: 500, 100, 512 at 10 ms; 417, 83, 427 at 12 ms. */
+#define FIT_TICKS_OF_US(us) (((us) + FIT_DT_US / 2) / FIT_DT_US)
+#define FIT_PULSE_STEPS   FIT_TICKS_OF_US(5000000) /* hand-built fitness horizon: 5 s     */
+#define FIT_WINDOW        FIT_TICKS_OF_US(1000000) /* cut-off window and direction samples (1 s) */
+#define FIT_CORR_N        FIT_TICKS_OF_US(5120000) /* correlation fitness: samples (5.12 s) */
 #ifndef FIT_LANES
 #define FIT_LANES         4       /* free pulses integrated side by side (ILP)      */
 #endif

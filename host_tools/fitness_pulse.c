@@ -6,7 +6,8 @@
 #include <string.h>
 
 #define PI_D 3.14159265358979323846
-#define DT_D 0.01  /* the fitness's sampling period T, s (the paper's T = 0.01) */
+#define DT_D ((double)FIT_DT_US / 1e6) /* the fitness's sampling period T, s (the paper's T = 0.01;
+                                          the build's tick) */
 
 const char *fit_fail_name(fit_fail_t f)
 {

@@ -12,7 +12,7 @@
 
 HT_DIR    := $(BUILD)/host_tools
 HT_CFLAGS := -std=c11 -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes \
-             -Wmissing-prototypes -ffp-contract=off -Ifirmware -Ihost_tools
+             -Wmissing-prototypes -ffp-contract=off $(FW_INC) -Ihost_tools
 HT_OPT    := -O2 -g -flto
 HT_LIBS   := -lfftw3 -lm -pthread
 
@@ -63,9 +63,12 @@ PARAMS_OPTS := --fitness pulse --seed 1 --particles 256 --iterations 2000 \
                --designed $(PARAMS_DESIGNED)
 
 .PHONY: params
-params: deps $(HT_PSO) ## regenerate firmware/cpg_params.h with the PSO (fixed seed)
-	$(Q)$(HT_PSO) $(PARAMS_OPTS) --threads 2 --out firmware/cpg_params.h --json
-	@echo "  wrote firmware/cpg_params.h"
+# The header for the build's tick: firmware/cpg_params.h at 10 ms, cpg_params_12ms.h at 12 ms
+# (make params CTL_TICK_US=12000; firmware/cpg_params_tick.h picks it).
+PARAMS_HEADER := firmware/$(if $(filter 10000,$(CTL_TICK_US)),cpg_params.h,cpg_params_$(patsubst %000,%,$(CTL_TICK_US))ms.h)
+params: deps $(HT_PSO) ## regenerate firmware/cpg_params.h with the PSO (fixed seed; CTL_TICK_US=12000: cpg_params_12ms.h)
+	$(Q)$(HT_PSO) $(PARAMS_OPTS) --threads 2 --out $(PARAMS_HEADER) --json
+	@echo "  wrote $(PARAMS_HEADER)"
 
 # ---- make bench --------------------------------------------------------------------
 # bench-step: the step's head-room (firmware step against the 4x4 matrix step)

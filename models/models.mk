@@ -5,7 +5,7 @@
 # Link either with:  $(NAO_SIM_LIB) $(FW_HOST_LIB) $(MUJOCO_LIBS)   and compile with
 # $(NAO_SIM_CFLAGS) (= -Ifirmware -Imodels).
 NAO_SIM_SCENE   := models/scene.xml
-NAO_SIM_CFLAGS  := -Ifirmware -Imodels
+NAO_SIM_CFLAGS  := $(FW_INC) -Imodels
 MUJOCO_LIBS     := -lmujoco -lm
 NAO_SIM_WARN    := -std=c99 -pedantic -Wall -Wextra -Werror -Wshadow -Wconversion -Wdouble-promotion \
                    -Wstrict-prototypes -Wmissing-prototypes

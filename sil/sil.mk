@@ -29,7 +29,7 @@ SIL_MJ_LIBS    := -lmujoco
 
 # The controller (every firmware/ source, as the host library) and the model wrapper
 # (models/models.mk) are linked as they are; the scene is the model's.
-SIL_CTL_INC      := -Ifirmware
+SIL_CTL_INC      := $(FW_INC)
 SIL_CTL_DEPS     := $(FW_HOST_LIB)
 SIL_CTL_SAN_DEPS := $(FW_HOST_SAN_LIB)
 SIL_SIM_DEPS     := $(NAO_SIM_LIB)
