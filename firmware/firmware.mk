@@ -29,3 +29,4 @@ ALL_TARGETS += $(FW_HOST_LIB) $(FW_HOST_SAN_LIB)
 
 # Cross build, allocation check, stack report, cppcheck: firmware/cross.mk.
 -include firmware/cross.mk
+-include firmware/platform/lola/lola.mk
