@@ -206,3 +206,4 @@ pil-bench: deps $(SIL_PIL) $(PIL_ELF) ## (part of bench) frames/s the image sust
 	$(Q)$(SIL_PIL) --bench 1000 --qemu $(QEMU) --elf $(PIL_ELF) --report $(BUILD)/pil-bench/pil.json
 	@$(PYTHON) -c 'import os; print("pil-bench: machine load average %.2f over 1 min on %d cores" % (os.getloadavg()[0], os.cpu_count()))'
 BENCH_TARGETS += pil-bench
+-include sil/lola.mk

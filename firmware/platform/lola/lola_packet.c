@@ -280,41 +280,51 @@ size_t lola_encode_actuator(const lola_actuator_t *a, uint8_t *buf, size_t cap)
     return b.overflow ? 0 : b.len;
 }
 
-size_t lola_encode_sensor(const lola_sensor_t *s, bool fsr_as_double, uint8_t *buf, size_t cap)
+size_t lola_encode_sensor(const lola_sensor_t *s, bool fsr_as_double, uint32_t omit, uint8_t *buf,
+                          size_t cap)
 {
     static const char *const config[LOLA_CONFIG_STRINGS] = {"P0000073A07S94700017", "6.0.0",
                                                             "P0000074A05S93M00061", "6.0.0"};
     fixbuf_t b = {buf, cap, 0, false};
     msgpack_packer pk;
+    uint32_t keys = 0;
+    for (uint32_t bit = LOLA_HAVE_POSITION; bit <= LOLA_HAVE_CONFIG; bit <<= 1)
+        if (!(omit & bit)) keys++;
     msgpack_packer_init(&pk, &b, fixbuf_write);
     /* the order of LoLA's own packets (docs/sources.md §3.5) */
-    msgpack_pack_map(&pk, 13);
-    pack_key(&pk, "RobotConfig");
-    msgpack_pack_array(&pk, LOLA_CONFIG_STRINGS);
-    for (int i = 0; i < LOLA_CONFIG_STRINGS; i++) {
-        size_t n = strlen(config[i]);
-        msgpack_pack_str(&pk, n);
-        msgpack_pack_str_body(&pk, config[i], n);
+    msgpack_pack_map(&pk, keys);
+    if (!(omit & LOLA_HAVE_CONFIG)) {
+        pack_key(&pk, "RobotConfig");
+        msgpack_pack_array(&pk, LOLA_CONFIG_STRINGS);
+        for (int i = 0; i < LOLA_CONFIG_STRINGS; i++) {
+            size_t n = strlen(config[i]);
+            msgpack_pack_str(&pk, n);
+            msgpack_pack_str_body(&pk, config[i], n);
+        }
     }
-    pack_floats(&pk, "Accelerometer", s->acc, 3);
-    pack_floats(&pk, "Angles", s->angles_rad, 2);
-    pack_floats(&pk, "Battery", s->battery, LOLA_BATTERY);
-    pack_floats(&pk, "Current", s->current_a, LOLA_JOINTS);
-    pack_key(&pk, "FSR");
-    msgpack_pack_array(&pk, LOLA_FSRS);
-    for (int i = 0; i < LOLA_FSRS; i++) {
-        if (fsr_as_double) msgpack_pack_double(&pk, s->fsr_kg[i]);
-        else msgpack_pack_float(&pk, (float)s->fsr_kg[i]);
+    if (!(omit & LOLA_HAVE_ACC)) pack_floats(&pk, "Accelerometer", s->acc, 3);
+    if (!(omit & LOLA_HAVE_ANGLES)) pack_floats(&pk, "Angles", s->angles_rad, 2);
+    if (!(omit & LOLA_HAVE_BATTERY)) pack_floats(&pk, "Battery", s->battery, LOLA_BATTERY);
+    if (!(omit & LOLA_HAVE_CURRENT)) pack_floats(&pk, "Current", s->current_a, LOLA_JOINTS);
+    if (!(omit & LOLA_HAVE_FSR)) {
+        pack_key(&pk, "FSR");
+        msgpack_pack_array(&pk, LOLA_FSRS);
+        for (int i = 0; i < LOLA_FSRS; i++) {
+            if (fsr_as_double) msgpack_pack_double(&pk, s->fsr_kg[i]);
+            else msgpack_pack_float(&pk, (float)s->fsr_kg[i]);
+        }
     }
-    pack_floats(&pk, "Gyroscope", s->gyro_rad_s, 3);
-    pack_floats(&pk, "Position", s->position_rad, LOLA_JOINTS);
-    pack_floats(&pk, "Sonar", s->sonar_m, LOLA_SONAR);
-    pack_floats(&pk, "Stiffness", s->stiffness, LOLA_JOINTS);
-    pack_floats(&pk, "Temperature", s->temperature_c, LOLA_JOINTS);
-    pack_floats(&pk, "Touch", s->touch, LOLA_TOUCH);
-    pack_key(&pk, "Status");
-    msgpack_pack_array(&pk, LOLA_JOINTS);
-    for (int i = 0; i < LOLA_JOINTS; i++) msgpack_pack_int32(&pk, s->status[i]);
+    if (!(omit & LOLA_HAVE_GYRO)) pack_floats(&pk, "Gyroscope", s->gyro_rad_s, 3);
+    if (!(omit & LOLA_HAVE_POSITION)) pack_floats(&pk, "Position", s->position_rad, LOLA_JOINTS);
+    if (!(omit & LOLA_HAVE_SONAR)) pack_floats(&pk, "Sonar", s->sonar_m, LOLA_SONAR);
+    if (!(omit & LOLA_HAVE_STIFFNESS)) pack_floats(&pk, "Stiffness", s->stiffness, LOLA_JOINTS);
+    if (!(omit & LOLA_HAVE_TEMPERATURE)) pack_floats(&pk, "Temperature", s->temperature_c, LOLA_JOINTS);
+    if (!(omit & LOLA_HAVE_TOUCH)) pack_floats(&pk, "Touch", s->touch, LOLA_TOUCH);
+    if (!(omit & LOLA_HAVE_STATUS)) {
+        pack_key(&pk, "Status");
+        msgpack_pack_array(&pk, LOLA_JOINTS);
+        for (int i = 0; i < LOLA_JOINTS; i++) msgpack_pack_int32(&pk, s->status[i]);
+    }
     return b.overflow ? 0 : b.len;
 }
 

@@ -35,7 +35,7 @@
 #define LOLA_R_HAND 24
 #define LOLA_FSR_G_M_S2 9.81   /* kg of the FSRs -> N (docs/integration.md §4) */
 #define LOLA_DEFAULT_SOCKET "/tmp/robocup"
-/* Room for one packet and a few more (LoLA's sensor packet is 896 bytes). */
+/* Room for several packets (LoLA's sensor packet is under 1 kB). */
 #define LOLA_RX_BYTES 8192
 #define LOLA_ACTUATOR_MAX_BYTES 512 /* a Position + Stiffness map: 273 bytes */
 #define LOLA_SENSOR_MAX_BYTES 2048  /* the bench's sensor map: about 1 kB    */
@@ -114,8 +114,10 @@ size_t lola_encode_actuator(const lola_actuator_t *a, uint8_t *buf, size_t cap);
 /* Encode a sensor map with every LoLA key (the bench's side; the fields not in *s are
  * written as LoLA writes them: RobotConfig strings, the rest numbers). fsr_as_double: the
  * FSRs as float64 (the bench's default, exact kg <-> N), else float32 as LoLA sends them.
- * Returns the length, 0 if cap is too small. */
-size_t lola_encode_sensor(const lola_sensor_t *s, bool fsr_as_double, uint8_t *buf, size_t cap);
+ * omit: LOLA_HAVE_* bits of keys to leave out (fault injection; 0 normally). Returns the
+ * length, 0 if cap is too small. */
+size_t lola_encode_sensor(const lola_sensor_t *s, bool fsr_as_double, uint32_t omit, uint8_t *buf,
+                          size_t cap);
 
 /* The controller's sensor frame from a LoLA sensor map: joints in nao_joint_t order
  * (RHipYawPitch = LoLA's one HipYawPitch), FSRs max(0, kg) * 9.81 N, the accelerometer
