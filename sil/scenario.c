@@ -332,7 +332,9 @@ static void json_body(const sil_scenario_t *sc, FILE *f, bool with_file)
     sil_json_num(f, sc->touchdown_n);
     fputs(", \"liftoff_n\": ", f);
     sil_json_num(f, sc->liftoff_n);
-    fprintf(f, ", \"stop_on_fall\": %s}, \"inject\": {\"nan_s\": ", sc->stop_on_fall ? "true" : "false");
+    fprintf(f, ", \"stop_on_fall\": %s", sc->stop_on_fall ? "true" : "false");
+    if (sc->one_hip_yaw_pitch) fputs(", \"one_hip_yaw_pitch\": true", f); /* only when set: other run ids unchanged */
+    fputs("}, \"inject\": {\"nan_s\": ", f);
     sil_json_num(f, sc->nan_s >= 0.0 ? sc->nan_s : NAN);
     if (sc->garbage_s >= 0.0) { /* only when set: the echo (and run id) of other runs is unchanged */
         fputs(", \"garbage_s\": ", f);

@@ -86,6 +86,7 @@ typedef struct {
     double touchdown_n;             /* swing foot contact force that counts as touchdown */
     double liftoff_n;               /* below this for 0.1 s the swing foot has lifted off */
     bool stop_on_fall;
+    bool one_hip_yaw_pitch;         /* [bench] RHipYawPitch senses LHipYawPitch (one encoder: NAO V6, LoLA) */
     nao_plant_t plant;              /* [model]: the simulated robot's plant (docs/model.md) */
     double nan_s;                   /* [inject] time of the one frame given a NaN (<0: none) */
     sil_nan_field_t nan_field;

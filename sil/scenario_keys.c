@@ -43,6 +43,7 @@ static const key_t_ k_bench[] = {
     {"touchdown_n", K_DOUBLE, SC(touchdown_n), 0, 0.0, 100.0, true, false},
     {"liftoff_n", K_DOUBLE, SC(liftoff_n), 0, 0.0, 100.0, true, false},
     {"stop_on_fall", K_BOOL, SC(stop_on_fall), 0, 0, 0, false, false},
+    {"one_hip_yaw_pitch", K_BOOL, SC(one_hip_yaw_pitch), 0, 0, 0, false, false},
     {NULL, K_DOUBLE, 0, 0, 0, 0, false, false}};
 static const key_t_ k_inject[] = {
     {"nan_s", K_DOUBLE, SC(nan_s), 0, 0.0, 600.0, false, false},

@@ -742,6 +742,7 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
         s.mode_request = (uint8_t)mode;
         if (r->sc.noise_enabled) add_noise(r, &s);
         faults_sense(r, &s);
+        if (r->sc.one_hip_yaw_pitch) s.joint_rad[NAO_R_HIP_YAW_PITCH] = s.joint_rad[NAO_L_HIP_YAW_PITCH];
         if (k == nan_tick) inject_nan(r, &s);
         imu_angle[0] = s.torso_angle_rad[0]; /* the row's IMU columns: as sensed at t_k */
         imu_angle[1] = s.torso_angle_rad[1];
