@@ -194,12 +194,11 @@ static int wait_readable(int fd, int64_t deadline_ns)
     for (;;) {
         struct pollfd pf = {fd, POLLIN, 0};
         int64_t left = deadline_ns - sil_now_ns();
-        int rc;
-        if (left <= 0) return 0;
-        rc = poll(&pf, 1, (int)((left + 999999) / 1000000));
+        int rc = poll(&pf, 1, left <= 0 ? 0 : (int)((left + 999999) / 1000000));
         if (rc < 0 && errno == EINTR) continue;
         if (rc < 0) return -1;
         if (rc > 0) return 1;
+        if (left <= 0) return 0;
     }
 }
 
@@ -699,6 +698,8 @@ static int bench(node_t *n, long ticks)
     sil_config_t cfg;
     ctl_sensors_t s;
     float q[NAO_JOINT_COUNT];
+    bool dry = false; /* --dry-run: no answer comes, wait --answer-timeout-s for none */
+    for (int i = 0; i < n->n_prog_args; i++) dry = dry || strcmp(n->prog_args[i], "--dry-run") == 0;
     {
         ctl_params_t p;
         ctl_params_default(&p);
@@ -719,7 +720,7 @@ static int bench(node_t *n, long ticks)
         memcpy(s.joint_rad, q, sizeof q);
         for (int i = 0; i < NAO_FSR_COUNT; i++) s.fsr_n[i] = 5.30539f * 9.81f / 8.0f;
         s.acc_m_s2[2] = 9.81f;
-        rc = lola_tick(n, &s, k, fault_at(n, k) ? n->answer_s : 10.0, &a, &t, &st);
+        rc = lola_tick(n, &s, k, fault_at(n, k) || dry ? n->answer_s : 10.0, &a, &t, &st);
         reap(n, false);
         if (n->exit_status >= 0) break; /* the program ended (a stop, a fault) */
         if (rc < 0) break;

@@ -419,6 +419,8 @@ static int run(prog_t *p)
         int rc, burst_bad = 0;
         uint32_t n_valid = 0, advance;
         uint64_t shorts = p->rx.short_dropped;
+        lola_verdict_t first_bad = LOLA_OK;
+        const char *first_key = NULL;
         lola_sensor_t s, newest;
         int64_t t_recv = 0;
         if (g_signals > 0) p->stop_requested = true;
@@ -480,11 +482,17 @@ static int run(prog_t *p)
                 newest = s;
                 n_valid++;
             } else {
+                if (first_bad == LOLA_OK) {
+                    first_bad = v;
+                    first_key = info.key;
+                }
                 burst_bad++;
-                logq_put(false, "packet %u rejected: %s%s%s", (unsigned)(p->seq + 1u), lola_verdict_name(v),
-                         info.key ? ": " : "", info.key ? info.key : "");
             }
         }
+        if (first_bad != LOLA_OK) /* one line per read, however many pieces the bytes made */
+            logq_put(false, "packet %u rejected: %s%s%s%s", (unsigned)(p->seq + 1u), lola_verdict_name(first_bad),
+                     first_key ? ": " : "", first_key ? first_key : "",
+                     burst_bad > 1 ? " (and more pieces of the same bytes)" : "");
         if (n_valid == 0 && burst_bad == 0) continue; /* part of a packet: wait for the rest */
         /* the controller's seq: one per valid packet, one for the rejected bytes of this read
          * (LoLA writes one packet per cycle), so the next valid packet reports the gap */
