@@ -439,7 +439,9 @@ static int lola_tick(node_t *n, const ctl_sensors_t *in, int64_t k, double timeo
     /* the telemetry of this tick follows its answer (none for a held or limp answer) */
     {
         wire_frame_t fr;
-        int64_t tdl = got_a ? sil_now_ns() + (int64_t)(0.2 * 1e9) : sil_now_ns();
+        /* sent right after the answer: the bench (faults) waits 20 ms for it, a simulator
+           run as long as for the answer */
+        int64_t tdl = got_a ? sil_now_ns() + (int64_t)((n->lcm ? timeout_s : 0.02) * 1e9) : sil_now_ns();
         while (read_datagram(n, tdl, &fr) == 1) {
             if (fr.type != WIRE_T_TELEMETRY) continue;
             wire_unpack_telemetry(fr.payload, t, st, &lk);

@@ -20,3 +20,4 @@ TEST_PROGRAMS += $(UNIT_TESTS)
 -include tests/bench/bench.mk
 -include tests/docs/docs.mk
 -include tests/fuzz/fuzz.mk
+-include tests/lola/lola_tests.mk
