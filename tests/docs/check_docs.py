@@ -11,7 +11,8 @@ Checks, over README.md, LICENSE-free text files docs/*.md and examples/*.md:
      exists; paths under build/ (made by make) and templates (<...>, $(...), *) are
      skipped, {a,b} alternatives are expanded;
   3. no doc names a path outside the repository (a link or backticked path that climbs
-     out of it with ../, or an absolute path under /work, /home, /root, /tmp);
+     out of it with ../, or an absolute path under /work, /home, /root, /tmp; LoLA's
+     socket on the robot, /tmp/robocup, is the one exception);
   4. every "sources §N" / "docs/sources.md §N" citation, in the docs and in any tracked
      source file (code comments, Makefiles, scenarios), names a section of docs/sources.md;
   5. no tracked file names the project's former out-of-repository notes;
@@ -91,6 +92,8 @@ def sections():
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 TICKS = re.compile(r"`([^`\n]+)`")
 ABS_OUTSIDE = re.compile(r"(?<![\w.])/(?:work|home|root|tmp)/\S*")
+# Paths on the robot, not on the machine the docs are read on: LoLA's socket on a NAO V6.
+ON_THE_ROBOT = {"/tmp/robocup"}
 SRC_CITE = re.compile(r"(?:docs/sources\.md|sources) §(\d+(?:\.\d+)?)")
 
 
@@ -139,6 +142,8 @@ def check_doc(path):
                     if not os.path.exists(os.path.join(ROOT, cand)):
                         report(path, n, "`%s` cited, but %s does not exist" % (word, cand))
         for m in ABS_OUTSIDE.finditer(line):
+            if m.group(0).rstrip("`.,;:)") in ON_THE_ROBOT:
+                continue
             report(path, n, "%s is a path outside the repository" % m.group(0))
 
 
