@@ -85,7 +85,7 @@ CPPCHECK_FLAGS := --enable=warning,style,performance,portability --std=c99 \
 # Also the code that runs on the emulated target (qemu_main.c, the bench stream).
 CPPCHECK_EXTRA := $(wildcard firmware/platform/qemu/*.c) tests/bench/bench_stream.c tests/bench/bench_stream.h
 $(CPPCHECK_OK): $(FW_SRCS) $(FW_HDRS) $(PLAT_SRCS) $(PLAT_HDRS) $(CPPCHECK_EXTRA) \
-    $(wildcard firmware/platform/stm32f405/*.[ch])
+    $(wildcard firmware/platform/stm32f405/*.[ch]) $(wildcard firmware/platform/lola/*.[ch])
 	@mkdir -p $(CHECK_DIR)/cppcheck-cache
 	@$(if $(Q),echo "  CPPCHK  firmware/")
 	$(Q)$(CPPCHECK) $(CPPCHECK_FLAGS) firmware/ tests/bench/bench_stream.c

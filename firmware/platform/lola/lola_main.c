@@ -338,7 +338,8 @@ static int handle_packet(prog_t *p, const lola_sensor_t *s, int64_t t_recv)
     int32_t st = CTL_OK;
     int64_t step_ns = 0, t_sent;
     bool stepping = p->safety.phase == LOLA_PHASE_RAMP_UP || p->safety.phase == LOLA_PHASE_RUN;
-    float pos[LOLA_JOINTS];
+    float pos[LOLA_JOINTS] = {0};
+    memset(&tel, 0, sizeof tel);
     read_control(p); /* a mode request sent before this packet applies to it */
     if (!p->started) {
         p->started = true;
