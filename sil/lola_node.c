@@ -125,8 +125,6 @@ typedef struct {
 
 static node_t g; /* one per process */
 
-static int64_t cpu_ns_of(pid_t pid);
-
 /* ---- growing arrays (the bench side may allocate) ------------------------------------------ */
 
 static void push_d(double **a, size_t *n, size_t *cap, double v)
@@ -154,15 +152,6 @@ static void push_rec(node_t *n, const tick_rec_t *r)
 }
 
 /* ---- the program ----------------------------------------------------------------------------- */
-
-static int unix_addr(const char *path, struct sockaddr_un *a)
-{
-    memset(a, 0, sizeof *a);
-    a->sun_family = AF_UNIX;
-    if (strlen(path) >= sizeof a->sun_path) return -1;
-    memcpy(a->sun_path, path, strlen(path) + 1);
-    return 0;
-}
 
 static int write_params(node_t *n, const sil_config_t *cfg)
 {
@@ -224,14 +213,14 @@ static int start_program(node_t *n)
     struct sockaddr_un a;
     const char *argv[24 + MAX_PROG_ARGS];
     int ac = 0;
-    if (unix_addr(n->sock_path, &a) != 0) return -1;
+    if (lola_unix_addr(n->sock_path, &a) != 0) return -1;
     n->listen_fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (n->listen_fd < 0 || bind(n->listen_fd, (struct sockaddr *)&a, sizeof a) != 0 ||
         listen(n->listen_fd, 1) != 0) {
         fprintf(stderr, LN ": %s: %s\n", n->sock_path, strerror(errno));
         return -1;
     }
-    if (unix_addr(n->tm_path, &a) != 0) return -1;
+    if (lola_unix_addr(n->tm_path, &a) != 0) return -1;
     n->tm_fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (n->tm_fd < 0 || bind(n->tm_fd, (struct sockaddr *)&a, sizeof a) != 0) {
         fprintf(stderr, LN ": %s: %s\n", n->tm_path, strerror(errno));
@@ -285,7 +274,7 @@ static int start_program(node_t *n)
             n->tick_us = h.tick_us;
         }
     }
-    if (unix_addr(n->ctl_path, &a) != 0) return -1;
+    if (lola_unix_addr(n->ctl_path, &a) != 0) return -1;
     n->ctl_fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (n->ctl_fd < 0 || connect(n->ctl_fd, (struct sockaddr *)&a, sizeof a) != 0) {
         fprintf(stderr, LN ": %s: %s\n", n->ctl_path, strerror(errno));
@@ -596,7 +585,7 @@ static void on_sensor(const lcm_recv_buf_t *rb, const char *ch, const sil_sensor
         n->ignored_frames++;
         return;
     }
-    if (n->frames == 0) n->cpu0_ns = sil_cpu_ns() + cpu_ns_of(n->pid);
+    if (n->frames == 0) n->cpu0_ns = sil_cpu_ns() + sil_proc_cpu_ns((int)n->pid);
     memset(&t, 0, sizeof t);
     sil_sensor_to_ctl(msg, &sen);
     if (lola_tick(n, &sen, msg->seq, n->answer_s, &a, &t, &st) != 1) {
@@ -638,7 +627,7 @@ static void on_config(const lcm_recv_buf_t *rb, const char *ch, const sil_config
         s.ctl_step_ns = 0;
         s.node_ns = n->node_ns;
         s.rejected = 0;
-        s.cpu_ns = n->frames > 0 ? sil_cpu_ns() + cpu_ns_of(n->pid) - n->cpu0_ns : 0;
+        s.cpu_ns = n->frames > 0 ? sil_cpu_ns() + sil_proc_cpu_ns((int)n->pid) - n->cpu0_ns : 0;
         ramp_down(n);
         sil_ctl_stats_t_publish(n->lcm, SIL_CH_STATS, &s);
         n->done = true;
@@ -671,26 +660,6 @@ static void on_config(const lcm_recv_buf_t *rb, const char *ch, const sil_config
         n->run_id = msg->run_id;
     }
     sil_ready_t_publish(n->lcm, SIL_CH_READY, &ready);
-}
-
-static int64_t cpu_ns_of(pid_t pid)
-{
-    char path[64], buf[1024];
-    FILE *f;
-    size_t k;
-    char *p;
-    unsigned long ut = 0, stt = 0;
-    if (pid <= 0) return 0;
-    snprintf(path, sizeof path, "/proc/%d/stat", (int)pid);
-    f = fopen(path, "r");
-    if (!f) return 0;
-    k = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[k] = '\0';
-    p = strrchr(buf, ')');
-    if (!p || sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &ut, &stt) != 2)
-        return 0;
-    return (int64_t)((double)(ut + stt) * 1e9 / (double)sysconf(_SC_CLK_TCK));
 }
 
 /* ---- bench: N ticks of a standing robot, no simulator ------------------------------------------- */

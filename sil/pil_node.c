@@ -416,22 +416,7 @@ static void stop_target(pil_t *b)
 /* CPU time of the QEMU process so far (utime + stime), ns; 0 if unknown. */
 static int64_t qemu_cpu_ns(const pil_t *b)
 {
-    char path[64], buf[1024];
-    FILE *f;
-    size_t n;
-    char *p;
-    unsigned long ut = 0, stt = 0;
-    if (b->qemu <= 0) return 0;
-    snprintf(path, sizeof path, "/proc/%d/stat", (int)b->qemu);
-    f = fopen(path, "r");
-    if (!f) return 0;
-    n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = '\0';
-    p = strrchr(buf, ')'); /* fields after the command name: state is field 3 */
-    if (!p || sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &ut, &stt) != 2)
-        return 0;
-    return (int64_t)((double)(ut + stt) * 1e9 / (double)sysconf(_SC_CLK_TCK));
+    return b->qemu > 0 ? sil_proc_cpu_ns((int)b->qemu) : 0;
 }
 
 /* ---- report ------------------------------------------------------------------------------ */

@@ -100,6 +100,26 @@ int64_t sil_cpu_ns(void)
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
+int64_t sil_proc_cpu_ns(int pid)
+{
+    char path[64], buf[1024];
+    FILE *f;
+    size_t k;
+    char *p;
+    unsigned long ut = 0, stt = 0;
+    if (pid <= 0) return 0;
+    snprintf(path, sizeof path, "/proc/%d/stat", pid);
+    f = fopen(path, "r");
+    if (!f) return 0;
+    k = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[k] = '\0';
+    p = strrchr(buf, ')'); /* fields after the command name: state is field 3 */
+    if (!p || sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &ut, &stt) != 2)
+        return 0;
+    return (int64_t)((double)(ut + stt) * 1e9 / (double)sysconf(_SC_CLK_TCK));
+}
+
 uint64_t sil_fnv1a(const void *data, size_t n, uint64_t h)
 {
     const unsigned char *p = data;

@@ -38,6 +38,9 @@ int sil_netns_check(const char *url, char *err, size_t errlen);
 /* CLOCK_PROCESS_CPUTIME_ID in ns: CPU time of the whole process (all threads). */
 int64_t sil_cpu_ns(void);
 
+/* CPU time (user + system) of process pid so far, ns, from /proc; 0 if unknown. */
+int64_t sil_proc_cpu_ns(int pid);
+
 /* FNV-1a 64-bit hash. */
 uint64_t sil_fnv1a(const void *data, size_t n, uint64_t h);
 #define SIL_FNV_OFFSET 0xcbf29ce484222325ull

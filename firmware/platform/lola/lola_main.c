@@ -201,20 +201,11 @@ static int usage(void)
     return 2;
 }
 
-static int unix_addr(const char *path, struct sockaddr_un *a)
-{
-    memset(a, 0, sizeof *a);
-    a->sun_family = AF_UNIX;
-    if (strlen(path) >= sizeof a->sun_path) return -1;
-    memcpy(a->sun_path, path, strlen(path) + 1);
-    return 0;
-}
-
 static int connect_lola(prog_t *p)
 {
     struct sockaddr_un a;
     int64_t deadline = now_ns() + (int64_t)(p->connect_timeout_s * 1e9);
-    if (unix_addr(p->socket_path, &a) != 0) {
+    if (lola_unix_addr(p->socket_path, &a) != 0) {
         fprintf(stderr, PROG ": %s: socket path too long\n", p->socket_path);
         return -1;
     }
@@ -245,7 +236,7 @@ static int open_side_sockets(prog_t *p)
 {
     p->tm_fd = p->ctl_fd = -1;
     if (p->telemetry_path) {
-        if (unix_addr(p->telemetry_path, &p->tm_addr) != 0) {
+        if (lola_unix_addr(p->telemetry_path, &p->tm_addr) != 0) {
             fprintf(stderr, PROG ": --telemetry %s: path too long\n", p->telemetry_path);
             return -1;
         }
@@ -254,7 +245,7 @@ static int open_side_sockets(prog_t *p)
     }
     if (p->control_path) {
         struct sockaddr_un a;
-        if (unix_addr(p->control_path, &a) != 0) {
+        if (lola_unix_addr(p->control_path, &a) != 0) {
             fprintf(stderr, PROG ": --control %s: path too long\n", p->control_path);
             return -1;
         }

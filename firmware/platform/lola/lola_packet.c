@@ -3,6 +3,8 @@
 
 #include <math.h>
 #include <string.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 
 const char *lola_verdict_name(lola_verdict_t v)
 {
@@ -376,6 +378,16 @@ void lola_positions_from_ctl(const float target_rad[NAO_JOINT_COUNT], const floa
 void lola_positions_to_ctl(const float position_rad[LOLA_JOINTS], float target_rad[NAO_JOINT_COUNT])
 {
     for (int j = 0; j < NAO_JOINT_COUNT; j++) target_rad[j] = position_rad[lola_joint_of(j)];
+}
+
+int lola_unix_addr(const char *path, struct sockaddr_un *a)
+{
+    size_t n = strlen(path);
+    memset(a, 0, sizeof *a);
+    a->sun_family = AF_UNIX;
+    if (n >= sizeof a->sun_path) return -1;
+    memcpy(a->sun_path, path, n + 1);
+    return 0;
 }
 
 /* ---- the stream ------------------------------------------------------------------------------- */

@@ -138,6 +138,10 @@ void lola_positions_from_ctl(const float target_rad[NAO_JOINT_COUNT], const floa
 /* LoLA's 25 positions into controller targets: RHipYawPitch = LoLA 7 (the one motor). */
 void lola_positions_to_ctl(const float position_rad[LOLA_JOINTS], float target_rad[NAO_JOINT_COUNT]);
 
+/* A Unix socket address for path; -1 if the path is too long for one. */
+struct sockaddr_un;
+int lola_unix_addr(const char *path, struct sockaddr_un *a);
+
 /* ---- the receive side of the stream: packets out of bytes ------------------------------ */
 
 /* LoLA writes one map per cycle; the stream is cut into maps by msgpack itself. After a
