@@ -35,9 +35,9 @@ lola-bench: deps $(SIL_LOLA) $(LOLA_BIN) ## (part of bench) the NAO V6 program's
 	  print("lola-bench: %d packets at %d us: received -> answered p50 %.1f us, p99 %.1f us, max %.1f us (%.1f %% of the tick); load average %.2f over 1 min on %d cores" \
 	  % (l["n"], r["tick_us"], l["p50"], l["p99"], l["max"], 100 * l["max"] / r["tick_us"], os.getloadavg()[0], os.cpu_count()))' $(BUILD)/lola-bench/lola.json
 else
-lola-sil: ## (runs at 12 ms, in build/t12/)
+lola-sil:
 	$(Q)$(MAKE) --no-print-directory CTL_TICK_US=$(LOLA_SIL_TICK_US) lola-sil
-lola-bench: ## (runs at 12 ms, in build/t12/)
+lola-bench:
 	$(Q)$(MAKE) --no-print-directory CTL_TICK_US=$(LOLA_SIL_TICK_US) lola-bench
 endif
 BENCH_TARGETS += lola-bench

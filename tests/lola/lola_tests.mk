@@ -30,7 +30,7 @@ ifeq ($(CTL_TICK_US),10000)
 LOLA_T12 := build/t12
 LOLA_T12_TARGETS := $(LOLA_T12)/tests/lola/test_tick $(LOLA_T12)/lola/nao-cpg-lola $(LOLA_T12)/sil/sil-lola
 .PHONY: lola-t12-build
-lola-t12-build:
+lola-t12-build: ## (part of make test) the 12 ms tree's tick test, NAO V6 program and LoLA endpoint, in build/t12/
 	$(Q)$(MAKE) --no-print-directory CTL_TICK_US=12000 $(LOLA_T12_TARGETS)
 $(LOLA_T12_TARGETS): lola-t12-build ;
 
