@@ -38,7 +38,8 @@
 #define STARTUP_TIMEOUT_S  10.0  /* controller must answer the configuration within this */
 #define CONFIG_REPEAT_MS   50    /* config_t is repeated this often until ready_t arrives  */
 #define SHUTDOWN_WAIT_S    1.0
-#define LIFTOFF_TICKS      10    /* swing foot below liftoff_n this long = lifted (0.1 s)  */
+#define LIFTOFF_TICKS      ((int)(0.1 / NAO_SIM_TICK_S + 0.5)) /* swing foot below liftoff_n this long
+                                   (0.1 s: 10 ticks at 10 ms, 8 at 12 ms) = lifted */
 #define TICK_S             NAO_SIM_TICK_S /* the tick nao_sim_step_tick advances */
 
 /* Per-tick CSV columns, in file order (docs/sil.md describes each). */
