@@ -29,7 +29,7 @@ SIL_MJ_LIBS    := -lmujoco
 
 # The controller (every firmware/ source, as the host library) and the model wrapper
 # (models/models.mk) are linked as they are; the scene is the model's.
-SIL_CTL_INC      := -Ifirmware
+SIL_CTL_INC      := $(FW_INC)
 SIL_CTL_DEPS     := $(FW_HOST_LIB)
 SIL_CTL_SAN_DEPS := $(FW_HOST_SAN_LIB)
 SIL_SIM_DEPS     := $(NAO_SIM_LIB)
@@ -206,3 +206,4 @@ pil-bench: deps $(SIL_PIL) $(PIL_ELF) ## (part of bench) frames/s the image sust
 	$(Q)$(SIL_PIL) --bench 1000 --qemu $(QEMU) --elf $(PIL_ELF) --report $(BUILD)/pil-bench/pil.json
 	@$(PYTHON) -c 'import os; print("pil-bench: machine load average %.2f over 1 min on %d cores" % (os.getloadavg()[0], os.cpu_count()))'
 BENCH_TARGETS += pil-bench
+-include sil/lola.mk

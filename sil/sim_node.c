@@ -38,7 +38,8 @@
 #define STARTUP_TIMEOUT_S  10.0  /* controller must answer the configuration within this */
 #define CONFIG_REPEAT_MS   50    /* config_t is repeated this often until ready_t arrives  */
 #define SHUTDOWN_WAIT_S    1.0
-#define LIFTOFF_TICKS      10    /* swing foot below liftoff_n this long = lifted (0.1 s)  */
+#define LIFTOFF_TICKS      ((int)(0.1 / NAO_SIM_TICK_S + 0.5)) /* swing foot below liftoff_n this long
+                                   (0.1 s: 10 ticks at 10 ms, 8 at 12 ms) = lifted */
 #define TICK_S             NAO_SIM_TICK_S /* the tick nao_sim_step_tick advances */
 
 /* Per-tick CSV columns, in file order (docs/sil.md describes each). */
@@ -743,6 +744,7 @@ static void run_loop(run_t *r, FILE *ticks, FILE *qpos)
         s.mode_request = (uint8_t)mode;
         if (r->sc.noise_enabled) add_noise(r, &s);
         faults_sense(r, &s);
+        if (r->sc.one_hip_yaw_pitch) s.joint_rad[NAO_R_HIP_YAW_PITCH] = s.joint_rad[NAO_L_HIP_YAW_PITCH];
         if (k == nan_tick) inject_nan(r, &s);
         imu_angle[0] = s.torso_angle_rad[0]; /* the row's IMU columns: as sensed at t_k */
         imu_angle[1] = s.torso_angle_rad[1];
