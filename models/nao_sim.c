@@ -246,7 +246,7 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
     else if (p->servo == NAO_SERVO_REFERENCE && p->sole != NAO_SOLE_WEBOTS)
         bad = "the reference profile stands on Nao.proto's foot box (sole webots)";
     double dt = p->timestep_s > 0.0 ? p->timestep_s
-                                   : (p->servo == NAO_SERVO_REFERENCE ? NAO_REF_STEP_S
+                                   : (p->servo == NAO_SERVO_REFERENCE ? NAO_SIM_TICK_S /* the world steps with the controller */
                                       : p->servo == NAO_SERVO_WEBOTS ? NAO_WEBOTS_STEP_S : NAO_MOTOR_STEP_S);
     double n = NAO_SIM_TICK_S / dt;
     if (!bad && fabs(n - (double)lround(n)) > 1e-6) bad = "timestep_s must divide the 10 ms tick";
