@@ -166,6 +166,21 @@ static const double k_wb_tau[NAO_JOINT_COUNT] = {
 #define WB_SOLE_CX 0.020
 #define WB_SOLE_CY_LEFT 0.007
 
+/* The reference world steps at 10 ms (Webots' basicTimeStep): one physics step per tick when
+ * the controller's tick is a multiple of it, else the largest step dividing both (2 ms for
+ * LoLA's 12 ms tick); the PID runs every 10 ms of simulated time either way. */
+static double ref_default_step_s(void)
+{
+    long a = CTL_TICK_US, b = lround(NAO_REF_STEP_S * 1e6);
+    if (a % b == 0) return NAO_REF_STEP_S;
+    while (b != 0) {
+        long t = a % b;
+        a = b;
+        b = t;
+    }
+    return (double)a / 1e6;
+}
+
 static int scale_ok(double v) { return isfinite(v) && v > 0.0 && v <= 100.0; }
 static int gain_ok(double v) { return isfinite(v) && v >= 0.0 && v <= 100.0; }
 
@@ -246,10 +261,13 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
     else if (p->servo == NAO_SERVO_REFERENCE && p->sole != NAO_SOLE_WEBOTS)
         bad = "the reference profile stands on Nao.proto's foot box (sole webots)";
     double dt = p->timestep_s > 0.0 ? p->timestep_s
-                                   : (p->servo == NAO_SERVO_REFERENCE ? NAO_SIM_TICK_S /* the world steps with the controller */
+                                   : (p->servo == NAO_SERVO_REFERENCE ? ref_default_step_s()
                                       : p->servo == NAO_SERVO_WEBOTS ? NAO_WEBOTS_STEP_S : NAO_MOTOR_STEP_S);
     double n = NAO_SIM_TICK_S / dt;
-    if (!bad && fabs(n - (double)lround(n)) > 1e-6) bad = "timestep_s must divide the 10 ms tick";
+    if (!bad && fabs(n - (double)lround(n)) > 1e-6) bad = "timestep_s must divide the controller's tick";
+    double np = NAO_REF_STEP_S / dt;
+    if (!bad && p->servo == NAO_SERVO_REFERENCE && fabs(np - (double)lround(np)) > 1e-6)
+        bad = "timestep_s must divide the reference world's 10 ms step too";
     if (!bad && s->plant_set) bad = "already set (nao_sim_set_plant edits the XML's values once)";
     int sole_geom[NAO_SIDE_COUNT];
     for (int side = 0; side < NAO_SIDE_COUNT; side++) {
@@ -266,6 +284,7 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
     s->plant_set = 1;
     m->opt.timestep = dt;
     s->steps_per_tick = (int)lround(n);
+    s->steps_per_pid = (int)lround(NAO_REF_STEP_S / dt);
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
         int a = s->actuator_id[j];
         if (a < 0) continue;
@@ -346,6 +365,7 @@ int nao_sim_reset_key(nao_sim_t *s, const char *key_name)
         s->target_rad[j] = s->d->ctrl[a];
         s->pid_integral[j] = 0.0; /* Webots resets the PID state with the world */
         s->pid_prev_err[j] = 0.0;
+        s->pid_phase = 0;
         s->servo_vstar[j] = 0.0;
     }
     nao_sim_forward(s);
@@ -592,7 +612,7 @@ static void wb_set_mode(nao_sim_t *s, int j, int mode)
 
 void nao_sim_servo_update(nao_sim_t *s)
 {
-    if (s->plant.servo == NAO_SERVO_REFERENCE) return; /* nao_sim_pid_update, once a tick */
+    if (s->plant.servo == NAO_SERVO_REFERENCE) return; /* nao_sim_step runs the PID */
     if (s->plant.servo == NAO_SERVO_WEBOTS) {
         /* Webots position control: target velocity v* = P (target - q) within
          * +-maxVelocity, tracked by tau = clamp(kv (v* - qdot'), +-maxTorque) at the
@@ -713,7 +733,7 @@ void nao_sim_pid_update(nao_sim_t *s)
 {
     if (s->plant.servo != NAO_SERVO_REFERENCE) return;
     const mjModel *m = s->m;
-    const double ts = NAO_SIM_TICK_S; /* the world step: the controller's period */
+    const double ts = NAO_REF_STEP_S; /* the world step */
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
         double e = s->target_rad[j] - s->d->qpos[m->jnt_qposadr[s->joint_id[j]]];
         s->pid_integral[j] += e * ts;
@@ -728,6 +748,8 @@ void nao_sim_pid_update(nao_sim_t *s)
 void nao_sim_step(nao_sim_t *s)
 {
     if (s->plant.servo == NAO_SERVO_REFERENCE) {
+        if (s->pid_phase == 0) nao_sim_pid_update(s); /* every 10 ms of simulated time */
+        s->pid_phase = (s->pid_phase + 1) % s->steps_per_pid;
         ref_step(s);
         return;
     }
@@ -771,7 +793,6 @@ void nao_sim_step(nao_sim_t *s)
 
 void nao_sim_step_tick(nao_sim_t *s)
 {
-    nao_sim_pid_update(s);
     for (int i = 0; i < s->steps_per_tick; i++) nao_sim_step(s);
     /* Recompute positions, contacts, contact forces and sensors for the new state, so
      * that everything nao_sim_sense and friends read belongs to the same instant (the

@@ -49,7 +49,7 @@ void nao_ode_forward(const mjModel *m, mjData *d, const nao_ode_contact_t *c,
 typedef struct {
     mjModel *m;
     mjData *d;
-    int steps_per_tick;                   /* physics steps in one 10 ms tick           */
+    int steps_per_tick;                   /* physics steps in one controller tick      */
     int joint_id[NAO_JOINT_COUNT];        /* MuJoCo joint id per nao_joint_t           */
     int actuator_id[NAO_JOINT_COUNT];     /* -1 for RHipYawPitch (coupled to the left) */
     int torso_body;                       /* body id of "torso"                         */
@@ -76,6 +76,8 @@ typedef struct {
     double pid_i[NAO_JOINT_COUNT], pid_d[NAO_JOINT_COUNT]; /* I (1/s^2), D gains             */
     double pid_integral[NAO_JOINT_COUNT]; /* integral of the error, rad s                 */
     double pid_prev_err[NAO_JOINT_COUNT]; /* the previous world step's error, rad          */
+    int steps_per_pid;                    /* physics steps per 10 ms world step (PID period) */
+    int pid_phase;                        /* physics steps since the last PID update        */
     int joint_of_dof[NAO_SIM_MAX_NV];     /* nao_joint_t of a hinge dof, -1 for the free joint */
     nao_ode_contact_t ode;                /* the contact rows' numbers                    */
 } nao_sim_t;
@@ -161,10 +163,10 @@ void nao_sim_servo_update(nao_sim_t *s);
  * "Webots' law in MuJoCo"). nao_sim_step_tick is steps_per_tick of these. */
 void nao_sim_step(nao_sim_t *s);
 
-/* The reference plant's PID, once per 10 ms world step (nao_sim_step_tick calls it): per
- * joint e = target - q, integral += e T, derivative = (e - previous e) / T, v* = clamp(P e +
- * I integral + D derivative, +-maxVelocity), T = 10 ms (Webots' WbMotor). The v* is held
- * over the physics steps of the tick. No-op on the other plants. */
+/* The reference plant's PID, once per 10 ms world step (nao_sim_step calls it every
+ * steps_per_pid steps): per joint e = target - q, integral += e T, derivative = (e - previous
+ * e) / T, v* = clamp(P e + I integral + D derivative, +-maxVelocity), T = 10 ms (Webots'
+ * WbMotor). The v* is held over the physics steps in between. No-op on the other plants. */
 void nao_sim_pid_update(nao_sim_t *s);
 
 /* World position of FSR site i ("LFsrFL" ...). */
