@@ -16,7 +16,12 @@ Checks, over README.md, LICENSE-free text files docs/*.md and examples/*.md:
      source file (code comments, Makefiles, scenarios), names a section of docs/sources.md;
   5. no tracked file names the project's former out-of-repository notes;
   6. no Markdown table is split by a blank line (the rows after it would render as text);
-  7. docs/sil.md names every scenario pair of sil/scenarios/extra/.
+  7. docs/sil.md names every scenario pair of sil/scenarios/extra/;
+  8. every script a doc tells the user to run has its run bit: the first word of a command
+     (a line of a code block, or a backticked span with arguments, after `$ `, VAR=value
+     and `nice -n N`) that names a file of the repository must be executable, in the work
+     tree and, in a git checkout, in git's index (what a fresh clone gets);
+  9. every tracked file that starts with `#!` is executable in git's index.
 Prints one line per problem (file:line: what) and exits 1 if there is any.
 """
 import os
@@ -94,6 +99,71 @@ ABS_OUTSIDE = re.compile(r"(?<![\w.])/(?:work|home|root|tmp)/\S*")
 SRC_CITE = re.compile(r"(?:docs/sources\.md|sources) §(\d+(?:\.\d+)?)")
 
 
+CMD_PREFIX = re.compile(r"^(?:\$\s+)?(?:[A-Za-z_][A-Za-z0-9_]*=\S*\s+)*(?:nice\s+-n\s*-?\d+\s+)?")
+FENCE_CODE = ("", "sh", "shell", "bash", "console")   # fenced blocks whose lines are commands
+_modes = None
+
+
+def git_modes():
+    """{path: mode} of git's index ("100755", "100644"), or None outside a git checkout."""
+    global _modes
+    if _modes is None:
+        r = subprocess.run(["git", "-C", ROOT, "ls-files", "-s"], capture_output=True, text=True)
+        _modes = {}
+        if r.returncode == 0:
+            for row in r.stdout.splitlines():
+                meta, _, rel = row.partition("\t")
+                _modes[rel] = meta.split()[0]
+    return _modes or None
+
+
+def check_command(path, n, text):
+    """A command line of a doc: its first word, if it names a repository file, must run."""
+    m = CMD_PREFIX.match(text.strip())
+    words = text.strip()[m.end():].split()
+    if not words:
+        return
+    word = words[0]
+    rel = os.path.normpath(word[2:] if word.startswith("./") else word)
+    if "/" not in word or re.search(r"[<>$%*{]", word) or rel.startswith(("..", "build/")):
+        return
+    full = os.path.join(ROOT, rel)
+    if not os.path.isfile(full):
+        return
+    with open(full, "rb") as f:
+        script = f.read(2) == b"#!"
+    if not script and os.path.splitext(rel)[1] not in ("", ".sh", ".py"):
+        return   # a data file or a doc named first in a span, not a command
+    modes = git_modes()
+    if not os.access(full, os.X_OK):
+        report(path, n, "`%s` is given as a command, but %s is not executable (chmod +x; "
+               "git update-index --chmod=+x)" % (word, rel))
+    elif modes is not None and modes.get(rel, "100755") != "100755":
+        report(path, n, "`%s` is given as a command, but git's index has %s without its run "
+               "bit (a fresh clone cannot run it: git update-index --chmod=+x %s)" % (word, rel, rel))
+
+
+def commands(lines):
+    """(line number, text) of every command line: code-block lines (indented by 4 or
+    fenced as shell) and backticked spans of more than one word."""
+    fence, para_blank = None, True
+    for n, line in enumerate(lines, 1):
+        if line.startswith("```"):
+            fence = None if fence is not None else line[3:].strip()
+            continue
+        if fence is not None:
+            if fence in FENCE_CODE:
+                yield n, line
+            continue
+        if line.startswith("    ") and para_blank and not line.lstrip().startswith(("-", "*", "|")):
+            yield n, line
+            continue
+        para_blank = not line.strip() or (para_blank and line.startswith("    "))
+        for span in TICKS.findall(line):
+            if len(span.split()) > 1:
+                yield n, span
+
+
 def is_row(line):
     return line.startswith("|") and line.rstrip().endswith("|")
 
@@ -140,6 +210,8 @@ def check_doc(path):
                         report(path, n, "`%s` cited, but %s does not exist" % (word, cand))
         for m in ABS_OUTSIDE.finditer(line):
             report(path, n, "%s is a path outside the repository" % m.group(0))
+    for n, text in commands(lines):
+        check_command(path, n, text)
 
 
 def main():
@@ -173,6 +245,10 @@ def main():
             text = open(p, encoding="utf-8").read()
         except UnicodeDecodeError:
             continue
+        modes = git_modes() or {}
+        if text.startswith("#!") and modes.get(rel, "100755") != "100755":
+            report(p, 1, "starts with #! but git's index has it without its run bit "
+                   "(git update-index --chmod=+x %s)" % rel)
         for n, line in enumerate(text.split("\n"), 1):
             for m in SRC_CITE.finditer(line):
                 if m.group(1) not in secs:

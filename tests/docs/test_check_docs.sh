@@ -39,5 +39,26 @@ mkdir -p "$tmp/sil/scenarios/extra"; : > "$tmp/sil/scenarios/extra/ds_new_cpg.in
 printf '# SIL\n\n`ds_old`\n' > "$tmp/docs/sil.md"
 expect 'nothing' 'does not name the extra scenario pair `ds_new`'
 rm -f "$tmp/docs/bad.md"
-[ $fail -eq 0 ] && echo "test_check_docs: 11 kinds of bad citation caught"
+printf '# SIL\n\n`ds_new`\n' > "$tmp/docs/sil.md"
+# a script the docs tell the user to run, without its run bit (a code-block line and a
+# backticked command); with the bit, both pass
+printf '#!/bin/sh\necho hi\n' > "$tmp/firmware/run.sh"; chmod 644 "$tmp/firmware/run.sh"
+expect 'Run it:
+
+    firmware/run.sh --fast' 'firmware/run.sh is not executable'
+expect 'Run `VAR=1 firmware/run.sh FILE`.' 'firmware/run.sh is not executable'
+chmod 755 "$tmp/firmware/run.sh"
+printf '# Good\n\nRun `firmware/run.sh FILE`:\n\n    $ nice -n 10 ./firmware/run.sh --fast\n' > "$tmp/docs/bad.md"
+"$PY" "$here/check_docs.py" "$tmp" > "$tmp/out" || { cat "$tmp/out"; echo "test_check_docs: an executable script failed"; fail=1; }
+rm -f "$tmp/docs/bad.md"
+# in a git checkout, the index's mode is what a fresh clone gets: a script committed
+# without its run bit fails even where the work tree has it
+if command -v git >/dev/null; then
+  git -C "$tmp" init -q && git -C "$tmp" add -A && git -C "$tmp" update-index --chmod=-x firmware/run.sh
+  expect 'Run `firmware/run.sh FILE`.' "git's index has firmware/run.sh without its run bit"
+  grep -q "firmware/run.sh:1: starts with #! but git's index" "$tmp/out" || {
+    cat "$tmp/out"; echo "test_check_docs: a #! file committed without its run bit not caught"; fail=1; }
+fi
+rm -f "$tmp/docs/bad.md"
+[ $fail -eq 0 ] && echo "test_check_docs: 14 kinds of bad citation caught"
 exit $fail
