@@ -19,7 +19,8 @@ status or signal), never files of an older run. Exit status (docs/sil.md, "Exit 
 Environment: SIL_BIN_DIR (sil-sim, sil-ctl; default build/sil), SIL_SCENE (MuJoCo scene;
 default models/scene.xml), SIL_CTL (controller command, split as by a shell; default
 "$SIL_BIN_DIR/sil-ctl --quiet --idle-timeout-s T", T = max(3, the lockstep timeout + 1) s, so
-that the controller never gives up before the simulator would).
+that the controller never gives up before the simulator would), SIL_RUN_PARENT_PID (a
+sweep's worker sets it: sil-run ends as on SIGTERM when that process dies).
 
 Supervision: SIGINT, SIGTERM and SIGHUP are forwarded; when one node ends the other gets a
 bounded time to end by itself (the simulator: its lockstep timeout plus 1 s, to write its
@@ -386,7 +387,24 @@ def verdict(rep, sim_json, stop):
     return EXIT_FAIL, "sil-ctl", "sil-ctl failed after the run (%s)" % how(ctl)
 
 
+def die_with_parent():
+    """SIL_RUN_PARENT_PID=PID (set by a sweep's worker, sil/tools/sweep_run.py): end as on
+    SIGTERM when that parent dies (PR_SET_PDEATHSIG), so a SIGKILLed sweep leaves no run
+    going; if it has died already, stop at once."""
+    ppid = os.environ.pop("SIL_RUN_PARENT_PID", None)
+    if not ppid:
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if str(os.getppid()) != ppid:
+        say("the sweep that started this run (pid %s) has ended; not running" % ppid)
+        sys.exit(128 + int(signal.SIGTERM))
+
+
 def outer(argv):
+    die_with_parent()
     scenario, sets, out, inproc = parse_args(argv)
     bindir = os.environ.get("SIL_BIN_DIR") or os.path.join(ROOT, "build", "sil")
     scene = os.environ.get("SIL_SCENE") or os.path.join(ROOT, "models", "scene.xml")

@@ -31,6 +31,7 @@ import json
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
 
@@ -92,6 +93,25 @@ def parse_values(text, where):
     return items
 
 
+def _same_value(v):
+    """What makes two axis values the same point: the numbers of a number or vector value
+    (`5`, `5.0` and `5e0` are one value), else the text."""
+    try:
+        return tuple(float(x) for x in v.replace(",", " ").split())
+    except ValueError:
+        return v
+
+
+def _no_repeats(vals, key, where):
+    seen = {}
+    for v in vals:
+        k = _same_value(v)
+        if k in seen:
+            raise SweepError("%s: %s lists the same value twice (%s, %s): its points would run "
+                             "twice" % (where, key, seen[k], v))
+        seen[k] = v
+
+
 class Sweep:
     def __init__(self, path):
         self.path = path
@@ -129,6 +149,8 @@ class Sweep:
                 text = f.read()
         except (OSError, UnicodeDecodeError) as e:
             raise SweepError("%s: cannot read: %s" % (self.path, e))
+        if text.startswith("\ufeff"):   # a UTF-8 byte-order mark, as scenario files allow
+            text = text[1:]
         section, seen, sections = None, {}, {}
         thr = {}
         for ln, raw in enumerate(text.splitlines(), 1):
@@ -194,6 +216,7 @@ class Sweep:
                     elif key in ("push.direction_deg", "push.magnitude_n"):
                         for v in vals:
                             _num(v, w)
+                    _no_repeats(vals, key, w)
                     self.axes.append((key, vals, ln))
             else:
                 if key not in ("low_n", "high_n", "resolution_n"):
@@ -347,9 +370,12 @@ class Resolver:
     def resolve_all(self, items, jobs):
         """resolve(*item) for every item, the sil-sim --check runs `jobs` at a time; the first
         bad item (in the given order) raises its SweepError."""
-        with cf.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+        ex = cf.ThreadPoolExecutor(max_workers=max(1, jobs))
+        try:
             futs = [ex.submit(self.resolve, *it) for it in items]
             return [f.result() for f in futs]
+        finally:   # an error or an interrupt: the checks not started yet are dropped
+            ex.shutdown(wait=True, cancel_futures=True)
 
     def base_push(self, scen, sets, point=None):
         """The base scenario's first push force (for a direction without a magnitude)."""
@@ -409,7 +435,7 @@ def survives(resolved, m):
 class Runner:
     """Submits jobs to a local thread pool or a Dask cluster; answers from the cache first."""
 
-    def __init__(self, out, jobs, scheduler, keep_runs, build, progress_total, progress, retries=1,
+    def __init__(self, out, jobs, client, keep_runs, build, progress_total, progress, retries=1,
                  inproc=True):
         self.inproc = inproc
         self.out, self.keep, self.build, self.retries = out, keep_runs, build, retries
@@ -418,12 +444,12 @@ class Runner:
         self.index_dir = os.path.join(self.cache_dir, "by_args")
         os.makedirs(self.index_dir, exist_ok=True)
         self.dask = None
-        if scheduler:
+        self.stopping = False
+        self.interrupted = 0     # runs stopped by an interrupt (not results, not cached)
+        if client is not None:
             import distributed
             self.dask = distributed
-            self.client = distributed.Client(scheduler, timeout="20s")
-            if not self.client.ncores():
-                raise SweepError("%s: the Dask cluster at %s has no workers" % (PROG, scheduler))
+            self.client = client
         else:
             self.pool = cf.ThreadPoolExecutor(max_workers=jobs)
         self.pending = {}
@@ -472,11 +498,14 @@ class Runner:
             fut = self.pool.submit(sweep_run.run_job, spec)
         self.pending[fut] = (job, tag, spec)
 
-    def collect(self):
-        """Waits for at least one run; returns [(job, tag, answer)]."""
+    def collect(self, done=None):
+        """Waits for at least one run (or takes the finished futures `done`); returns
+        [(job, tag, answer)]."""
         if not self.pending:
             return []
-        if self.dask:
+        if done is not None:
+            pass
+        elif self.dask:
             done, _ = self.dask.wait(list(self.pending), return_when="FIRST_COMPLETED")
         else:
             done, _ = cf.wait(list(self.pending), return_when=cf.FIRST_COMPLETED)
@@ -488,6 +517,9 @@ class Runner:
             except Exception as e:
                 ans = {"key": job["key"], "ok": False, "error": "%s: %s" % (type(e).__name__, e),
                        "build": None, "metrics": None}
+            if ans.get("interrupted") or (self.stopping and not ans["ok"]):
+                self.interrupted += 1   # stopped, not failed: no retry, no result
+                continue
             if job["key"] is None and ans.get("resolved") is not None:
                 if ans.get("build") == self.build:
                     job["key"], job["resolved"] = ans["key"], ans["resolved"]
@@ -525,6 +557,26 @@ class Runner:
                 self.bar.update(1)
             out.append((job, tag, ans))
         return out
+
+    def stop(self):
+        """An interrupt: no run starts any more, the running ones are stopped (local pool:
+        SIGINT to their sil-run; Dask: the queued tasks are cancelled, a running one ends
+        on its worker), and every run that had finished is kept in the cache."""
+        self.stopping = True
+        if self.dask:
+            live = list(self.pending)
+            self.client.cancel(live)
+            self.collect(done=[f for f in live if f.status in ("finished", "error")])
+            self.interrupted += len(self.pending)
+            self.pending.clear()
+            return
+        sweep_run.interrupt()
+        for fut in list(self.pending):
+            fut.cancel()
+        self.pool.shutdown(wait=True, cancel_futures=True)   # the running ones end in seconds
+        self.collect(done=[f for f in self.pending if f.done() and not f.cancelled()])
+        self.interrupted += len(self.pending)
+        self.pending.clear()
 
     def close(self):
         if self.bar:
@@ -908,6 +960,83 @@ def figures(out, sweep, points, trows, thr):
 
 # ------------------------------------------------------------------------ main
 
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM (args[0]: the signal); not an Exception, so that no broad handler
+    takes it for a run's error."""
+
+
+def _on_signal(n, frame):
+    raise Interrupted(n)
+
+
+def check_out(out):
+    """Refuse an --out that cannot become the sweep's folder (exit 2); nothing is made here."""
+    if os.path.lexists(out) and not os.path.isdir(out):
+        raise SweepError("%s: --out %s exists and is not a folder" % (PROG, out))
+    probe = out
+    while not os.path.exists(probe):
+        parent = os.path.dirname(probe)
+        if parent == probe:
+            break
+        probe = parent
+    if not os.path.isdir(probe):
+        raise SweepError("%s: --out %s: %s is not a folder" % (PROG, out, probe))
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise SweepError("%s: --out %s: cannot write %s (read-only or not yours)" % (PROG, out, probe))
+
+
+def connect(scheduler, timeout_s):
+    """A Dask client of the scheduler, within timeout_s, or SweepError (exit 2)."""
+    if not re.fullmatch(r"(tcp|tls)://[^\s/]+:\d+/?", scheduler):
+        raise SweepError("%s: --scheduler %s: expected tcp://HOST:PORT (or tls://HOST:PORT)"
+                         % (PROG, scheduler))
+    try:
+        import distributed
+    except ImportError:
+        raise SweepError("%s: --scheduler needs Dask distributed (Debian python3-distributed; "
+                         "make deps)" % PROG)
+    try:
+        client = distributed.Client(scheduler, timeout="%gs" % timeout_s)
+    except Exception as e:   # OSError (nothing listening), TimeoutError, ValueError
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise SweepError("%s: cannot reach the Dask scheduler %s within %g s (--connect-timeout): %s"
+                         % (PROG, scheduler, timeout_s, msg))
+    try:
+        if not client.ncores():
+            raise SweepError("%s: the Dask cluster at %s has no workers" % (PROG, scheduler))
+    except SweepError:
+        client.close()
+        raise
+    return client
+
+
+def worse_points(sweep, points, trows, thr):
+    """Labels of the points where the CPG does worse than the baseline: a grid point whose
+    run with the CPG falls or touches down where the run without does not
+    (report.worse), or a threshold point where the CPG survives a smaller force."""
+    if set(sweep.controllers) != {"cpg", "nocpg"}:
+        return []
+    out = []
+    if thr is not None:
+        for i, pt in enumerate(points):
+            a, b = thr.get((i, "nocpg")), thr.get((i, "cpg"))
+            if not a or not b or "failed run" in (a["status"], b["status"]):
+                continue
+            if (b["survived_n"] or -1.0) < (a["survived_n"] or -1.0):
+                out.append(_label(pt))
+        return out
+    import report  # sil/report/report.py: worse(), the verdict of summary.md
+    by = {(r["point"], r["controller"]): r for r in trows}
+    for i, pt in enumerate(points):
+        n, y = by.get((i, "nocpg")), by.get((i, "cpg"))
+        if n and y and report.worse(n, y):
+            out.append(_label(pt))
+    return out
+
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_WORSE, EXIT_INTERRUPTED = 0, 1, 2, 4, 130
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("sweep")
@@ -915,6 +1044,8 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                     help="local runs at a time (default: every core)")
     ap.add_argument("--scheduler", help="tcp://HOST:PORT of a Dask distributed scheduler")
+    ap.add_argument("--connect-timeout", type=float, default=5.0, metavar="S",
+                    help="give up on the --scheduler after S seconds (default 5): exit 2")
     ap.add_argument("--keep-runs", action="store_true", help="keep every run folder in DIR/run_dirs/")
     ap.add_argument("--retries", type=int, default=1,
                     help="run a failed run (bench failure, not a fall) again up to N times (default 1)")
@@ -923,62 +1054,108 @@ def main(argv=None):
     ap.add_argument("--transport", choices=("inproc", "udpm"), default="inproc",
                     help="each run in one process over memq:// (default; the same results, "
                          "docs/sil.md) or as two processes over udpm in its own network namespace")
+    ap.add_argument("--fail-on-worse", action="store_true",
+                    help="exit 4 when the CPG does worse than the baseline at some point")
     ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     if a.jobs < 1:
         ap.error("--jobs must be >= 1")
+    if not a.connect_timeout > 0:
+        ap.error("--connect-timeout must be > 0")
+    # SIGINT and SIGTERM stop the sweep (an inherited "ignore SIGINT", as a script's
+    # background job has, is kept)
+    old = {sg: signal.signal(sg, _on_signal) for sg in (signal.SIGINT, signal.SIGTERM)
+           if signal.getsignal(sg) is not signal.SIG_IGN}
+    runner = client = None
     try:
-        sweep = Sweep(a.sweep)
-        for st in a.set:
-            sweep.add_set(st)
-        out = a.out or os.path.join(ROOT, "build", "sweep", sweep.name)
-        for f in ("sil-sim", "sil-ctl"):
-            if not os.access(os.path.join(sweep_run.bin_dir(), f), os.X_OK):
-                raise SweepError("%s: %s not built (make)" % (PROG, os.path.join(sweep_run.bin_dir(), f)))
-        build = sweep_run.build_id()
-        res = Resolver(sweep, build)
-        points = sweep.points()
-        # Resolve every starting run first (sil-sim --check, --jobs at a time): a bad value
-        # stops the sweep before anything runs. Bisection runs are resolved by their worker.
-        first = []
-        for pt in points:
-            for c in sweep.controllers:
-                if sweep.threshold:
-                    if sweep.threshold["low_n"] > 0:
-                        first.append((pt, c, sweep.threshold["low_n"]))
-                    first.append((pt, c, sweep.threshold["high_n"]))
-                else:
-                    first.append((pt, c))
-        res.resolve_all(first, a.jobs if not a.scheduler else (os.cpu_count() or 1))
-        os.makedirs(out, exist_ok=True)
-        if sweep.threshold:
-            per = (1 if sweep.threshold["low_n"] == 0 else 2) + math.ceil(math.log2(max(1, sweep.threshold["steps"])))
-            total = len(points) * len(sweep.controllers) * per
-        else:
-            total = len(points) * len(sweep.controllers)
-        runner = Runner(out, a.jobs, a.scheduler, a.keep_runs, build, total,
-                        not a.no_progress and sys.stderr.isatty(), max(0, a.retries),
-                        inproc=a.transport == "inproc")
-    except SweepError as e:
-        sys.stderr.write("%s\n" % e)
-        return 2
-    try:
-        if sweep.threshold:
-            rows, failed, thr = run_threshold(sweep, res, runner, points)
-        else:
-            (rows, failed), thr = run_grid(sweep, res, runner, points), None
+        try:
+            sweep = Sweep(a.sweep)
+            for st in a.set:
+                sweep.add_set(st)
+            out = a.out or os.path.join(ROOT, "build", "sweep", sweep.name)
+            check_out(out)
+            for f in ("sil-sim", "sil-ctl"):
+                if not os.access(os.path.join(sweep_run.bin_dir(), f), os.X_OK):
+                    raise SweepError("%s: %s not built (make)" % (PROG, os.path.join(sweep_run.bin_dir(), f)))
+            if a.scheduler:
+                client = connect(a.scheduler, a.connect_timeout)
+            build = sweep_run.build_id()
+            res = Resolver(sweep, build)
+            points = sweep.points()
+            # Resolve every starting run first (sil-sim --check, --jobs at a time): a bad value
+            # stops the sweep before anything runs. Bisection runs are resolved by their worker.
+            first = []
+            for pt in points:
+                for c in sweep.controllers:
+                    if sweep.threshold:
+                        if sweep.threshold["low_n"] > 0:
+                            first.append((pt, c, sweep.threshold["low_n"]))
+                        first.append((pt, c, sweep.threshold["high_n"]))
+                    else:
+                        first.append((pt, c))
+            res.resolve_all(first, a.jobs if not a.scheduler else (os.cpu_count() or 1))
+            try:
+                os.makedirs(out, exist_ok=True)
+            except OSError as e:
+                raise SweepError("%s: --out %s: cannot create it: %s" % (PROG, out, e.strerror))
+            sweep_run.remove_stale()   # the folders of runs whose sweep was killed
+            if sweep.threshold:
+                per = (1 if sweep.threshold["low_n"] == 0 else 2) + math.ceil(math.log2(max(1, sweep.threshold["steps"])))
+                total = len(points) * len(sweep.controllers) * per
+            else:
+                total = len(points) * len(sweep.controllers)
+            runner = Runner(out, a.jobs, client, a.keep_runs, build, total,
+                            not a.no_progress and sys.stderr.isatty(), max(0, a.retries),
+                            inproc=a.transport == "inproc")
+        except SweepError as e:
+            sys.stderr.write("%s\n" % e)
+            return EXIT_INPUT
+        try:
+            if sweep.threshold:
+                rows, failed, thr = run_threshold(sweep, res, runner, points)
+            else:
+                (rows, failed), thr = run_grid(sweep, res, runner, points), None
+        except Interrupted as e:
+            for sg in old:
+                signal.signal(sg, signal.SIG_IGN)   # a second ^C does not cut the stop short
+            runner.stop()
+            sys.stderr.write("%s: interrupted (%s): %d runs done are kept in %s (a rerun resumes "
+                             "from them), %d stopped\n" % (
+                                 PROG, signal.Signals(e.args[0]).name, runner.ran + runner.cached,
+                                 os.path.join(os.path.relpath(out, os.getcwd()), "runs"),
+                                 runner.interrupted))
+            return 128 + e.args[0]
+        trows = table_rows(sweep, points, rows)
+        write_tables(out, sweep, points, trows, thr, build)
+        figures(out, sweep, points, trows, thr)
+        summary(out, sweep, points, trows, thr, failed, build)
+    except Interrupted as e:   # before the runs started (resolving, connecting), or writing
+        sys.stderr.write("%s: interrupted (%s)%s\n" % (
+            PROG, signal.Signals(e.args[0]).name,
+            " before any run started" if runner is None else " while writing the outputs"))
+        return 128 + e.args[0]
     finally:
-        runner.close()
-    trows = table_rows(sweep, points, rows)
-    write_tables(out, sweep, points, trows, thr, build)
-    figures(out, sweep, points, trows, thr)
-    summary(out, sweep, points, trows, thr, failed, build)
+        for sg in old:
+            signal.signal(sg, signal.SIG_IGN)   # a second ^C does not cut the stop short
+        if runner is not None:
+            runner.close()
+        elif client is not None:
+            client.close()
+        for sg, h in old.items():
+            signal.signal(sg, h)
     print("%s: %d runs (%d run now, %d from earlier), %d failed; %s" % (
         PROG, len(rows) + len(failed), runner.ran, runner.cached, len(failed),
         os.path.join(os.path.relpath(out, os.getcwd()), "summary.md")))
     for i, c, job, ans in failed:
         sys.stderr.write("%s: point %d %s failed: %s\n" % (PROG, i, c, ans.get("error")))
-    return 1 if failed else 0
+    if failed:
+        return EXIT_FAILED
+    worse = worse_points(sweep, points, trows, thr)
+    if a.fail_on_worse and worse:
+        sys.stderr.write("%s: the CPG does worse than the baseline at %d of %d points (%s)%s\n" % (
+            PROG, len(worse), len(points), "; ".join(worse[:5]), ", ..." if len(worse) > 5 else ""))
+        return EXIT_WORSE
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -14,15 +14,25 @@ and so is its answer: {"key", "ok", "error", "build", "metrics", "resolved"} (me
 numbers the sweep tabulates, from sil/report/metrics.py; with "check", the key and the
 resolved scenario found here, so that the check does not wait in the coordinator). The run folder itself is made in a temporary
 folder under the worker's build/ and removed unless keep_dir is given.
+
+A temporary folder (build/sweep-tmp/KEY-*) holds a lock (.lock, flock) for as long as its
+run's worker and sil-run live; each sil-run is told to end (SIGTERM) when its worker dies
+(SIL_RUN_PARENT_PID: sil-run sets PR_SET_PDEATHSIG), so a SIGKILLed sweep leaves no run going,
+and the next sweep (or worker) removes every folder whose lock nobody holds (remove_stale).
+interrupt() stops a sweep: no new run starts, the running sil-runs get SIGINT.
 """
 
+import fcntl
 import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -57,6 +67,69 @@ def build_id():
 
 
 _BUILD = None
+_STOP = threading.Event()     # interrupt(): no new run starts
+_RUNNING = set()              # the sil-run processes of this process's jobs
+_LOCK = threading.Lock()
+_CLEANED = False
+LEGACY_STALE_S = 3600.0       # a folder without .lock (an older sweep_run) this old is stale
+
+
+def tmp_root():
+    return os.path.join(ROOT, "build", "sweep-tmp")
+
+
+def remove_stale(root=None):
+    """Remove the temporary run folders whose lock nobody holds (their sweep or worker died,
+    and with it their sil-run); returns how many."""
+    root = root or tmp_root()
+    n = 0
+    try:
+        names = os.listdir(root)
+    except OSError:
+        return 0
+    for name in names:
+        d = os.path.join(root, name)
+        if not os.path.isdir(d) or os.path.islink(d):
+            continue
+        try:
+            fd = os.open(os.path.join(d, ".lock"), os.O_RDONLY)
+        except FileNotFoundError:
+            try:
+                if time.time() - os.stat(d).st_mtime < LEGACY_STALE_S:
+                    continue   # being made right now, or by an older sweep_run still running
+            except OSError:
+                continue
+            shutil.rmtree(d, ignore_errors=True)
+            n += 1
+            continue
+        except OSError:
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue       # held: its run is going on
+        shutil.rmtree(d, ignore_errors=True)
+        os.close(fd)
+        n += 1
+    return n
+
+
+def interrupt(sig=signal.SIGINT):
+    """Stop this process's jobs: none starts from now on, each running sil-run gets sig (it
+    stops its nodes and ends within a few seconds); the jobs answer "interrupted"."""
+    _STOP.set()
+    with _LOCK:
+        procs = list(_RUNNING)
+    for p in procs:
+        try:
+            p.send_signal(sig)
+        except (ProcessLookupError, OSError):
+            pass
+
+
+def interrupted():
+    return _STOP.is_set()
 
 
 def check(scenario, sets):
@@ -82,12 +155,18 @@ def run_key(resolved, build):
 
 
 def run_job(job):
-    global _BUILD
+    global _BUILD, _CLEANED
     import metrics  # sil/report/metrics.py (numpy); imported here so that the module loads fast
     if _BUILD is None:
         _BUILD = build_id()
     ans = {"key": job["key"], "ok": False, "error": None, "build": _BUILD, "metrics": None,
            "resolved": None}
+    if _STOP.is_set():
+        ans["error"], ans["interrupted"] = "interrupted before it started", True
+        return ans
+    if not _CLEANED:   # a worker's first job: what a killed sweep or worker left here
+        _CLEANED = True
+        remove_stale()
     if job.get("check"):
         ok, res = check(job["scenario"], job["sets"])
         if not ok:
@@ -95,9 +174,13 @@ def run_job(job):
             return ans
         res.pop("file", None)
         ans["resolved"], ans["key"] = res, run_key(res, _BUILD)
-    tmp_root = os.path.join(ROOT, "build", "sweep-tmp")
-    os.makedirs(tmp_root, exist_ok=True)
-    work = tempfile.mkdtemp(prefix=ans["key"] + "-", dir=tmp_root)
+    os.makedirs(tmp_root(), exist_ok=True)
+    work = tempfile.mkdtemp(prefix=ans["key"] + "-", dir=tmp_root())
+    # held by this worker and (inherited) its sil-run; locked before it gets its name, so
+    # that remove_stale never finds an unlocked .lock of a folder in use
+    lock = os.open(os.path.join(work, ".lock.new"), os.O_WRONLY | os.O_CREAT, 0o644)
+    fcntl.flock(lock, fcntl.LOCK_EX)
+    os.rename(os.path.join(work, ".lock.new"), os.path.join(work, ".lock"))
     out = os.path.join(work, "run")
     cmd = [sys.executable, os.path.join(ROOT, "sil", "sil_run.py"),
            os.path.join(ROOT, job["scenario"]), "--out", out]
@@ -105,12 +188,25 @@ def run_job(job):
         cmd += ["--set", s]
     if job.get("inproc", True):
         cmd.append("--inproc")
+    env = dict(os.environ, SIL_RUN_PARENT_PID=str(os.getpid()))
     try:
-        p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                           universal_newlines=True)
+        with _LOCK:
+            if _STOP.is_set():
+                ans["error"], ans["interrupted"] = "interrupted before it started", True
+                return ans
+            p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                 universal_newlines=True, env=env, pass_fds=(lock,))
+            _RUNNING.add(p)
+        try:
+            _, err = p.communicate()
+        finally:
+            with _LOCK:
+                _RUNNING.discard(p)
         if p.returncode != 0:
-            last = p.stderr.strip().splitlines()[-1:] or [""]
+            last = err.strip().splitlines()[-1:] or [""]
             ans["error"] = "sil-run exit %d: %s" % (p.returncode, last[0])
+            if p.returncode >= 128 or p.returncode < 0 or _STOP.is_set():
+                ans["interrupted"] = True   # a signal ended it: no result, and not to retry
             return ans
         m = metrics.compute_dir(out)
         ans["metrics"] = {k: m.get(k) for k in METRICS}
@@ -127,3 +223,4 @@ def run_job(job):
         return ans
     finally:
         shutil.rmtree(work, ignore_errors=True)
+        os.close(lock)

@@ -106,6 +106,9 @@ sweep: deps $(SIL_BINS) ## push-recovery map by bisection (both supports, 12 dir
 # The test (tests/sweep/sweep.sh): a 4-run threshold sweep on the local pool and through a
 # Dask scheduler with two workers on 127.0.0.1; the same results.csv; rerun; bad files.
 TEST_SCRIPTS += "$(SIL_RUN_ENV) PYTHON=$(PYTHON) SWEEP_TEST_OUT=$(CURDIR)/$(BUILD)/tests/sweep sh tests/sweep/sweep.sh"
+# Its edges (tests/sweep/edges.sh, about 15 s): no scheduler, a bad --out, a byte-order mark,
+# a repeated value, --fail-on-worse, SIGINT and SIGKILL of a running sweep.
+TEST_SCRIPTS += "$(SIL_RUN_ENV) PYTHON=$(PYTHON) SWEEP_TEST_OUT=$(CURDIR)/$(BUILD)/tests/sweep sh tests/sweep/edges.sh"
 
 # The test of make step-check's tolerances and of one real pair (tests/sil_tools/).
 TEST_SCRIPTS += "$(SIL_RUN_ENV) $(PYTHON) tests/sil_tools/test_step_check.py"

@@ -85,7 +85,8 @@ grep -q "4 runs (4 run now" "$OUT/udpm1.log" || { cat "$OUT/udpm1.log"; fail "ud
 cmp "$OUT/pool2/results.csv" "$OUT/udpm1/results.csv" || fail "results.csv differs between in-process and udpm runs"
 
 # [cases]: one point per case, each with and without the CPG, the verdict table per case
-$SW tests/sweep/cases.sweep --out "$OUT/cases" --jobs 2 > "$OUT/cases.log" 2>&1 || { cat "$OUT/cases.log"; fail "cases sweep"; }
+# (--fail-on-worse: the check below relies on no point being worse with the CPG)
+$SW tests/sweep/cases.sweep --out "$OUT/cases" --jobs 2 --fail-on-worse > "$OUT/cases.log" 2>&1 || { cat "$OUT/cases.log"; fail "cases sweep"; }
 grep -q "4 runs (4 run now" "$OUT/cases.log" || { cat "$OUT/cases.log"; fail "cases run count"; }
 $PY - "$OUT/cases" <<'PYEOF' || fail "cases: results.csv or summary.md"
 import csv, sys
