@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """sil-sweep: push-recovery maps and robustness sweeps over many SIL runs (docs/sil.md "Sweeps").
 
-usage: sil/tools/sil_sweep.py SWEEP.sweep [--out DIR] [--jobs N | --scheduler tcp://HOST:PORT]
-                              [--set SECTION.KEY=VALUE ...] [--keep-runs] [--retries N]
-                              [--no-progress]
+usage: sil/tools/sil_sweep.py SWEEP.sweep [--out DIR] [--jobs N | --scheduler tcp://HOST:PORT
+                              [--connect-timeout S]] [--set SECTION.KEY=VALUE ...] [--keep-runs]
+                              [--retries N] [--fail-on-worse] [--no-progress]
 
 A sweep file (INI, `;` or `#` comments) names a base scenario and axes over any `section.key`
 that `sil-run --set` accepts; every point runs with and without the CPG unless
@@ -20,7 +20,10 @@ the bisection's further runs) and the build (both nodes and the model files). Ru
 pool (one sil-run each, in-process over memq:// by default, or with --transport udpm as two
 processes in its own network namespace; both give the same results) over every core, or to
 a Dask distributed cluster with --scheduler. Exit status: 0 done; 1 a run failed (the others
-are kept); 2 bad input (the message names FILE:LINE), nothing run.
+are kept); 2 bad input (the message names FILE:LINE; a bad --out, an unreachable --scheduler),
+nothing run, no folder made; 4 with --fail-on-worse, the CPG does worse than the baseline at
+some point; 130 (143) interrupted by SIGINT (SIGTERM): no further run starts, the running ones
+are stopped, the finished ones are kept for the resume.
 """
 
 import argparse
