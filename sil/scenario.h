@@ -106,6 +106,10 @@ int sil_scenario_load_string(sil_scenario_t *sc, const char *label, const char *
                              char *err, size_t errlen);
 /* Apply one "section.key=value" override (after load, before finish). 0 or 2. */
 int sil_scenario_set(sil_scenario_t *sc, const char *assignment, char *err, size_t errlen);
+/* Apply n overrides in order; a key given twice is an error (as a key repeated in a file
+ * is), naming both. 0 or 2. */
+int sil_scenario_sets(sil_scenario_t *sc, const char *const *assignments, int n, char *err,
+                      size_t errlen);
 /* Check required keys and consistency (and the controller parameters with ctl_init).
  * 0 or 2. */
 int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen);

@@ -6,9 +6,11 @@
 #include "scenario_int.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <ini.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "sil_util.h"
 
@@ -182,17 +184,25 @@ int sil_scenario_load(sil_scenario_t *sc, const char *path, char *err, size_t er
     static ctx_t c;
     int rc;
     struct stat st;
+    int fd;
     defaults(sc, path);
     memset(&c, 0, sizeof c);
-    c.f = fopen(path, "r");
-    if (!c.f) {
+    /* O_NONBLOCK: opening a FIFO must not wait for a writer; the check below refuses it */
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return 2;
     }
     /* a regular file of bounded size: not a device (/dev/zero), a FIFO or a folder */
-    if (fstat(fileno(c.f), &st) != 0 || !S_ISREG(st.st_mode)) {
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
         snprintf(err, errlen, "%s: not a regular file", path);
-        fclose(c.f);
+        close(fd);
+        return 2;
+    }
+    c.f = fdopen(fd, "r");
+    if (!c.f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        close(fd);
         return 2;
     }
     if (st.st_size > SIL_SCENARIO_MAX_BYTES) {
@@ -252,3 +262,34 @@ int sil_scenario_set(sil_scenario_t *sc, const char *assignment, char *err, size
     return 0;
 }
 
+
+/* The key of "section.key=value" without the blanks around it: [*start, *start + len). */
+static size_t set_key(const char *assignment, const char **start)
+{
+    const char *eq = strchr(assignment, '='), *end;
+    const char *k = scn_trim_left(assignment);
+    end = eq ? eq : assignment + strlen(assignment);
+    while (end > k && (end[-1] == ' ' || end[-1] == '\t')) end--;
+    *start = k;
+    return (size_t)(end - k);
+}
+
+int sil_scenario_sets(sil_scenario_t *sc, const char *const *assignments, int n, char *err,
+                      size_t errlen)
+{
+    for (int i = 0; i < n; i++) {
+        const char *ki;
+        const size_t li = set_key(assignments[i], &ki);
+        for (int j = 0; j < i && li > 0; j++) {
+            const char *kj;
+            const size_t lj = set_key(assignments[j], &kj);
+            if (li == lj && strncmp(ki, kj, li) == 0) {
+                snprintf(err, errlen, "--set %s: %.*s is already set by --set %s (give each key once)",
+                         assignments[i], (int)li, ki, assignments[j]);
+                return 2;
+            }
+        }
+        if (sil_scenario_set(sc, assignments[i], err, errlen) != 0) return 2;
+    }
+    return 0;
+}

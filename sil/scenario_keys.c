@@ -140,14 +140,52 @@ int scn_add_push(sil_scenario_t *sc, const char *name, int line)
 
 /* ---- values ---------------------------------------------------------------------------- */
 
+/* The end of the decimal number at p ([+-] digits [. digits] [e [+-] digits], or
+ * [+-] . digits [e ...]), or p if there is none. One number grammar for every value:
+ * strtod alone would also take hex ("0x10" = 16), "inf" and "nan". */
+static const char *decimal_end(const char *p)
+{
+    const char *q = p, *digits;
+    if (*q == '+' || *q == '-') q++;
+    digits = q;
+    while (*q >= '0' && *q <= '9') q++;
+    if (*q == '.') {
+        q++;
+        while (*q >= '0' && *q <= '9') q++;
+    }
+    if (q == digits || (q == digits + 1 && *digits == '.')) return p;
+    if (*q == 'e' || *q == 'E') {
+        const char *e = q + 1;
+        if (*e == '+' || *e == '-') e++;
+        if (*e >= '0' && *e <= '9') {
+            while (*e >= '0' && *e <= '9') e++;
+            q = e;
+        }
+    }
+    return q;
+}
+
+/* strtod over exactly the decimal number at p: false if there is none or strtod reads
+ * another extent (hex, inf, nan), or it is out of range. */
+static bool strtod_decimal(const char *p, double *v, const char **endp)
+{
+    const char *want = decimal_end(p);
+    char *end;
+    if (want == p) return false;
+    errno = 0;
+    *v = strtod(p, &end);
+    if (end != want || errno == ERANGE || !isfinite(*v)) return false;
+    *endp = end;
+    return true;
+}
+
 static bool parse_double(const char *s, double *out)
 {
-    char *end;
+    const char *end;
     double v;
-    errno = 0;
-    v = strtod(s, &end);
-    if (end == s || errno == ERANGE || !isfinite(v)) return false;
-    end = (char *)scn_trim_left(end);
+    s = scn_trim_left(s);
+    if (!strtod_decimal(s, &v, &end)) return false;
+    end = scn_trim_left(end);
     if (*end != '\0') return false;
     *out = v;
     return true;
@@ -157,11 +195,9 @@ static bool parse_vec(const char *s, double *v, int n)
 {
     const char *p = s;
     for (int i = 0; i < n; i++) {
-        char *end;
-        errno = 0;
+        const char *end;
         p = scn_trim_left(p);
-        v[i] = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(v[i])) return false;
+        if (!strtod_decimal(p, &v[i], &end)) return false;
         p = end;
         if (i < n - 1 && *p == ',') p++;
     }

@@ -13,7 +13,8 @@ or a failed one (run.json ok: false, the reason, the node that failed, each node
 status or signal), never files of an older run. Exit status (docs/sil.md, "Exit status"):
   0  the run completed (a fall is a result, not a failure)
   1  the run failed (a node failed, crashed, hung or was killed; lockstep error; I/O)
-  2  bad input (scenario, --set, arguments, output folder): nothing started, nothing written
+  2  bad input (scenario, --set, arguments, output folder: a file, a mount point, not
+     writable): nothing started, nothing written (a link --out is followed)
   3  no private network namespace can be made here (user namespaces disabled)
   128+N  interrupted by signal N (130 SIGINT, 143 SIGTERM); the nodes are stopped and reaped
 Environment: SIL_BIN_DIR (sil-sim, sil-ctl; default build/sil), SIL_SCENE (MuJoCo scene;
@@ -67,8 +68,34 @@ def say(msg):
     sys.stderr.flush()
 
 
+USAGE = "usage: sil-run SCENARIO.ini [--set section.key=value ...] [--out DIR] [--inproc]"
+HELP = USAGE + """
+
+Runs one SIL scenario (docs/sil.md "Running"): the simulator and the controller node, in a
+private network namespace over LCM udpm, or in one process over memq:// with --inproc.
+
+options:
+  --set section.key=value  override a scenario key (repeatable, each key once), e.g.
+                           --set cpg.enabled=off, --set push.force_n="20 0 0",
+                           --set controller.cpg.kx_m=0.01
+  --out DIR                the run folder (default build/sil/<scenario file name>); it is
+                           replaced as a whole when the run ends
+  --inproc                 one process, no network (the same outputs as the udpm run)
+  -h, --help               this text
+
+exit status:
+  0      the run completed (a fall is a result, not a failure)
+  1      the run failed (a node failed, crashed, hung or was killed; lockstep error; I/O)
+  2      bad input (scenario, --set, arguments, output folder): nothing started or written
+  3      no private network namespace can be made here (user namespaces disabled)
+  128+N  interrupted by signal N (130 SIGINT, 143 SIGTERM)
+
+environment: SIL_BIN_DIR (sil-sim, sil-ctl; default build/sil), SIL_SCENE (the MuJoCo
+scene; default models/scene.xml), SIL_CTL (the controller command, udpm runs only)."""
+
+
 def usage():
-    sys.stderr.write("usage: sil-run SCENARIO.ini [--set section.key=value ...] [--out DIR] [--inproc]\n")
+    sys.stderr.write(USAGE + " (sil-run --help: the options and exit statuses)\n")
     sys.exit(EXIT_INPUT)
 
 
@@ -237,6 +264,9 @@ def parse_args(argv):
     i = 0
     while i < len(argv):
         a = argv[i]
+        if a in ("-h", "--help"):
+            sys.stdout.write(HELP + "\n")
+            sys.exit(EXIT_OK)
         if a == "--inproc":
             inproc = True
             i += 1
@@ -295,6 +325,13 @@ def check_out(out):
     if os.path.lexists(out) and not os.path.isdir(out):
         say("%s: exists and is not a folder" % out)
         sys.exit(EXIT_INPUT)
+    if os.path.isdir(out) and os.path.ismount(out):
+        say("%s: is a mount point: a run folder is replaced as a whole (a rename), which a "
+            "mount point cannot be; give a folder inside it" % out)
+        sys.exit(EXIT_INPUT)
+    if os.path.isdir(out) and not os.access(out, os.W_OK | os.X_OK):
+        say("%s: cannot write the output folder (read-only or not yours)" % out)
+        sys.exit(EXIT_INPUT)
     if os.path.isdir(out):
         alien = sorted(n for n in os.listdir(out)
                        if n not in RUN_FOLDER_OK and not n.endswith(".tmp"))
@@ -339,7 +376,10 @@ def install(tmp, out):
         libc = ctypes.CDLL(None, use_errno=True)
         AT_FDCWD, RENAME_EXCHANGE = -100, 2
         if libc.renameat2(AT_FDCWD, tmp.encode(), AT_FDCWD, out.encode(), RENAME_EXCHANGE) == 0:
-            shutil.rmtree(tmp, ignore_errors=True)  # now the older run
+            if os.path.islink(tmp) or not os.path.isdir(tmp):
+                os.remove(tmp)   # (outer() resolves a link --out; never leave one behind)
+            else:
+                shutil.rmtree(tmp, ignore_errors=True)  # now the older run
             return
         old = tmp + ".old"
         os.rename(out, old)
@@ -416,11 +456,16 @@ def outer(argv):
     if out is None:
         out = os.path.join(ROOT, "build", "sil", os.path.splitext(os.path.basename(scenario))[0])
     out = os.path.abspath(out.rstrip("/") or "/")
+    if os.path.islink(out):   # the run goes where the link points; the link stays
+        out = os.path.realpath(out)
     set_args = [x for s in sets for x in ("--set", s)]
 
     # 1. the scenario, the overrides and the model's sites (nothing is started or written)
     r = subprocess.run([sim_bin, scenario] + set_args + ["--scene", scene, "--check"],
-                       stdout=subprocess.PIPE)
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # its messages are sil-run's to the user, who typed sil-run
+    for line in r.stderr.decode(errors="replace").splitlines():
+        say(line[len("sil-sim: "):] if line.startswith("sil-sim: ") else line)
     if r.returncode != 0:
         sys.exit(r.returncode if r.returncode in (1, 2) else EXIT_FAIL)
     try:

@@ -1071,11 +1071,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "sil-sim: %s\n", err);
         return 2;
     }
-    for (int i = 0; i < n_sets; i++) {
-        if (sil_scenario_set(&r.sc, sets[i], err, sizeof err) != 0) {
-            fprintf(stderr, "sil-sim: %s\n", err);
-            return 2;
-        }
+    if (sil_scenario_sets(&r.sc, sets, n_sets, err, sizeof err) != 0) {
+        fprintf(stderr, "sil-sim: %s\n", err);
+        return 2;
     }
     if (sil_scenario_finish(&r.sc, err, sizeof err) != 0) {
         fprintf(stderr, "sil-sim: %s\n", err);

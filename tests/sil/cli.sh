@@ -47,6 +47,43 @@ if tail -n +3 /proc/net/dev | grep -qv '^ *lo:'; then
     echo "$msg" | grep -q "refusing LCM multicast" || bad "$node outside a namespace: '$msg'"
   done
 fi
+# issue 25: a FIFO is refused at once (not opened and waited on); one number grammar,
+# decimal (hex is no value); a key given twice by --set is an error, as in a file; a real
+# --help; the messages are sil-run's, not sil-sim's
+mkfifo "$out/fifo.ini"
+expect "$out/fifo.ini: not a regular file" timeout 5 sh sil/sil-run "$out/fifo.ini" --out "$out/x"
+expect "[push] force_n must be three numbers" sh sil/sil-run tests/sil/smoke.ini --set "push.force_n=0x10 0 0" --out "$out/x"
+expect "[scenario] duration_s must be a number" sh sil/sil-run tests/sil/smoke.ini --set scenario.duration_s=0x3 --out "$out/x"
+expect "--set push.start_s=2.2: push.start_s is already set by --set push.start_s=2.1" \
+  sh sil/sil-run tests/sil/smoke.ini --set push.start_s=2.1 --set push.start_s=2.2 --out "$out/x"
+msg=$(sh sil/sil-run tests/sil/smoke.ini --set scenario.duration_s=x 2>&1)
+case "$msg" in "sil-run: --set scenario.duration_s=x: "*) ;; *) bad "a --set error is not prefixed sil-run: '$msg'" ;; esac
+help=$(sh sil/sil-run --help 2>&1); rc=$?
+[ $rc -eq 0 ] || bad "sil-run --help: exit status $rc, want 0"
+for w in "--set section.key=value" "--out DIR" "--inproc" "exit status:" "128+N" "SIL_BIN_DIR"; do
+  echo "$help" | grep -qF -- "$w" || bad "sil-run --help does not list '$w'"
+done
+# --out a symbolic link: the run goes where it points and the link stays; nothing is left
+# beside either. --out a read-only mount point: refused before anything runs (exit 2)
+mkdir -p "$out/target" && ln -s target "$out/link"
+sh sil/sil-run tests/sil/smoke.ini --inproc --out "$out/link" > "$out/link.log" 2>&1 \
+  || { cat "$out/link.log"; bad "a run into a symbolic link failed"; }
+[ -L "$out/link" ] || bad "--out a symbolic link: the link was replaced"
+[ -f "$out/target/run.json" ] || bad "--out a symbolic link: no run where it points"
+left=$(ls -a "$out" | grep '\.run-' | tr '\n' ' ')
+[ -z "$left" ] || bad "--out a symbolic link: left $left"
+if unshare --user --map-root-user --mount true 2>/dev/null; then
+  mkdir -p "$out/rodir/ro"
+  msg=$(unshare --user --map-root-user --mount sh -c \
+    'mount -t tmpfs -o ro tmpfs "$1/ro" && exec timeout 20 sh sil/sil-run tests/sil/smoke.ini --inproc --out "$1/ro"' \
+    sh "$out/rodir" 2>&1); rc=$?
+  [ $rc -eq 2 ] || bad "--out a read-only mount: exit status $rc, want 2 ($msg)"
+  echo "$msg" | grep -q "mount point\|cannot write" || bad "--out a read-only mount: '$msg'"
+  left=$(ls -a "$out/rodir" | grep '\.run-' | tr '\n' ' ')
+  [ -z "$left" ] || bad "--out a read-only mount: left $left"
+else
+  echo "cli: no mount namespace here: the read-only --out case is not run"
+fi
 [ ! -e "$out/x" ] || bad "a rejected scenario created its output folder"
 [ ! -e "$out/y" ] || bad "a refused run created its output folder"
 [ $fails -eq 0 ] || exit 1

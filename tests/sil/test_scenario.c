@@ -10,6 +10,8 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "scenario.h"
 
@@ -186,6 +188,17 @@ static void test_set_overrides(void **st)
     assert_non_null(strstr(err, "expected section.key=value"));
     assert_int_equal(sil_scenario_set(&sc, "controller.bogus=1", err, sizeof err), 2);
     assert_non_null(strstr(err, "unknown controller parameter 'bogus'"));
+    /* a key given twice by --set is an error, as a key repeated in a file is (issue 25) */
+    {
+        const char *twice[] = {"push.force_n=1 0 0", "scenario.duration_s=5", " push.force_n = 2 0 0"};
+        assert_int_equal(sil_scenario_load_string(&sc, "t.ini", BASE, err, sizeof err), 0);
+        assert_int_equal(sil_scenario_sets(&sc, twice, 3, err, sizeof err), 2);
+        assert_non_null(strstr(err, "--set  push.force_n = 2 0 0: push.force_n is already set by --set push.force_n=1 0 0"));
+        assert_int_equal(sil_scenario_load_string(&sc, "t.ini", BASE, err, sizeof err), 0);
+        assert_int_equal(sil_scenario_sets(&sc, twice, 2, err, sizeof err), 0);
+        assert_true(sc.duration_s == 5.0);
+    }
+    assert_int_equal(sil_scenario_load_string(&sc, "t.ini", BASE, err, sizeof err), 0);
     /* a push created by --set alone is checked like one from the file */
     assert_int_equal(sil_scenario_set(&sc, "push.x.force_n=1 0 0", err, sizeof err), 0);
     assert_int_equal(sil_scenario_finish(&sc, err, sizeof err), 2);
@@ -226,6 +239,16 @@ static void test_rejected_inputs(void **st)
     /* a noise setting without the noise */
     expect_err(BASE "[noise]\nseed = 7\n", 7, "[noise] seed is given but the noise is off");
     expect_err(BASE "[noise]\nenabled = off\njoint_rad = 0.01\n", 7, "[noise] joint_rad is given");
+    /* one number grammar, decimal (issue 25): hex, inf and nan are no values */
+    expect_err(BASE "[push]\nforce_n = 0x10 0 0\nsite = a\nstart_s = 1\nduration_s = 0.2\n", 8,
+               "[push] force_n must be");
+    expect_err(BASE "[push]\nforce_n = 16 0 0\nsite = a\nstart_s = 0x1\nduration_s = 0.2\n", 10,
+               "[push] start_s must be a number");
+    expect_err(BASE "[bench]\ntimeout_s = 0X2\n", 8, "[bench] timeout_s must be a number");
+    expect_err(BASE "[bench]\ntimeout_s = inf\n", 8, "[bench] timeout_s must be a number");
+    expect_err(BASE "[controller]\ncpg.kx_m = 0x0p0\n", 8, "cpg.kx_m");
+    assert_int_equal(parse(BASE "[push]\nforce_n = 1.5e1, -.5 +2.\nsite = a\nstart_s = 1\nduration_s = 0.2\n"), 0);
+    assert_true(sc.push[0].force_n[0] == 15.0 && sc.push[0].force_n[1] == -0.5 && sc.push[0].force_n[2] == 2.0);
     /* regular files of bounded size only */
     assert_int_equal(sil_scenario_load(&sc, "/dev/zero", err, sizeof err), 2);
     assert_non_null(strstr(err, "/dev/zero: not a regular file"));
@@ -239,6 +262,15 @@ static void test_rejected_inputs(void **st)
     assert_int_equal(sil_scenario_load(&sc, "build/tests/sil/big.ini", err, sizeof err), 2);
     assert_non_null(strstr(err, "more than a scenario may have"));
     remove("build/tests/sil/big.ini");
+    /* a FIFO is refused at once, not opened and waited on for a writer (issue 25; the alarm
+       ends the test instead of hanging it if it waits) */
+    remove("build/tests/sil/fifo.ini");
+    assert_int_equal(mkfifo("build/tests/sil/fifo.ini", 0600), 0);
+    alarm(5);
+    assert_int_equal(sil_scenario_load(&sc, "build/tests/sil/fifo.ini", err, sizeof err), 2);
+    alarm(0);
+    assert_non_null(strstr(err, "fifo.ini: not a regular file"));
+    remove("build/tests/sil/fifo.ini");
 }
 
 /* [model]: the plant (docs/model.md "Plants"); defaults are the bench's default plant. */
