@@ -1,12 +1,18 @@
 #!/usr/bin/python3
 """Physics metrics of one SIL run: ticks.csv + run.json -> metrics.json.
 
-usage: metrics.py RUN_DIR [--out FILE]          (default RUN_DIR/metrics.json)
-       metrics.py --ticks ticks.csv --run-json run.json --out metrics.json
+usage: metrics.py RUN_DIR [--out FILE] [--allow-failed]     (default RUN_DIR/metrics.json)
+       metrics.py --ticks ticks.csv --run-json run.json --out metrics.json [--allow-failed]
+
+A failed run (run.json "ok": false: interrupted, a node failed, ...) is refused with exit
+status 2 naming the run: its ticks stop wherever the failure stopped it, so its metrics are
+no result; --allow-failed scores it anyway (metrics.json keeps "bench_ok": false).
 
 Definitions (docs/results.md repeats them):
 - Push interval [push_start_s, push_end_s): from run.json's scenario echo when present,
   else from the ticks where the logged push force is non-zero (end = last such tick + dt).
+  With several pushes it is the first one's; the ticks' push force (the sum of them all) is
+  checked against the first start and the last end.
 - Torso angles are unwrapped (no 2 pi jumps when a falling robot rolls over).
 - Pre-push posture: mean torso roll and pitch over the PRE_PUSH_S = 0.5 s before the push.
   All angles below are relative to it.
@@ -81,6 +87,16 @@ def _scenario(run, where):
                               not all(isinstance(v, (int, float)) for v in force)):
         raise InputError("%s: key 'scenario.push.force_n' is not a number or list" % where)
     out["push_force_n"] = force
+    pushes = lookup(run, "scenario.pushes", default=None)
+    out["pushes"] = []   # (start_s, duration_s) of every push (sil-sim's run.json lists them)
+    if isinstance(pushes, list):
+        for i, p in enumerate(pushes):
+            st = as_float_or_none(p.get("start_s") if isinstance(p, dict) else None, where,
+                                  "scenario.pushes[%d].start_s" % i)
+            du = as_float_or_none(p.get("duration_s") if isinstance(p, dict) else None, where,
+                                  "scenario.pushes[%d].duration_s" % i)
+            if st is not None and du is not None:
+                out["pushes"].append((st, du))
     site = lookup(run, "scenario.push.site", default=None)
     out["push_site"] = site if isinstance(site, str) else None
     model = lookup(run, "scenario.model", default=None)
@@ -132,9 +148,13 @@ def compute(ticks, run, ticks_path="ticks.csv", run_path="run.json"):
             raise InputError("%s: run.json schedules a push at %.3f s but no tick logs a "
                              "push force" % (ticks_path, push_start))
         tol = PUSH_TIME_TOL_TICKS * dt
-        if abs(tick_start - push_start) > tol or abs(tick_end - push_end) > tol:
+        # ticks.csv logs the sum of every push: it is on from the first start to the last end
+        on_start, on_end = push_start, push_end
+        for p in sc["pushes"]:
+            on_start, on_end = min(on_start, p[0]), max(on_end, p[0] + p[1])
+        if abs(tick_start - on_start) > tol or abs(tick_end - on_end) > tol:
             warnings.append("push in ticks.csv (%.3f..%.3f s) differs from run.json "
-                            "(%.3f..%.3f s)" % (tick_start, tick_end, push_start, push_end))
+                            "(%.3f..%.3f s)" % (tick_start, tick_end, on_start, on_end))
     elif tick_start is not None:
         push_start, push_end = tick_start, tick_end
     else:
@@ -312,17 +332,30 @@ def compute(ticks, run, ticks_path="ticks.csv", run_path="run.json"):
     return m
 
 
-def load_dir(run_dir):
-    """(ticks, metrics) of one run folder (RUN_DIR/run.json and RUN_DIR/ticks.csv)."""
+def refuse_failed(run, run_dir):
+    """InputError for a run that run.json says failed (ok: false): its ticks end wherever the
+    failure stopped it, so its metrics are no result."""
+    if lookup(run, "ok", default=None) is False:
+        err = lookup(run, "error", default=None)
+        raise InputError("%s: run.json says the run failed (ok: false%s): its metrics are no "
+                         "result (metrics.py --allow-failed scores it anyway)" % (
+                             run_dir, ": %s" % err if isinstance(err, str) and err else ""))
+
+
+def load_dir(run_dir, allow_failed=False):
+    """(ticks, metrics) of one run folder (RUN_DIR/run.json and RUN_DIR/ticks.csv). A failed
+    run (run.json ok: false) is an InputError unless allow_failed."""
     tp = os.path.join(run_dir, "ticks.csv")
     rp = os.path.join(run_dir, "run.json")
     run = silrun.read_run_json(rp)
+    if not allow_failed:
+        refuse_failed(run, run_dir)
     ticks = silrun.read_ticks(tp)
     return ticks, compute(ticks, run, tp, rp)
 
 
-def compute_dir(run_dir):
-    return load_dir(run_dir)[1]
+def compute_dir(run_dir, allow_failed=False):
+    return load_dir(run_dir, allow_failed)[1]
 
 
 def write_metrics(m, path):
@@ -335,14 +368,18 @@ def main(argv=None):
     ap.add_argument("--ticks")
     ap.add_argument("--run-json")
     ap.add_argument("--out")
+    ap.add_argument("--allow-failed", action="store_true",
+                    help="score a run that run.json says failed (ok: false)")
     a = ap.parse_args(argv)
     try:
         if a.run_dir:
-            m = compute_dir(a.run_dir)
+            m = compute_dir(a.run_dir, a.allow_failed)
             out = a.out or os.path.join(a.run_dir, "metrics.json")
         elif a.ticks and a.run_json and a.out:
-            m = compute(silrun.read_ticks(a.ticks), silrun.read_run_json(a.run_json),
-                        a.ticks, a.run_json)
+            run = silrun.read_run_json(a.run_json)
+            if not a.allow_failed:
+                refuse_failed(run, a.run_json)
+            m = compute(silrun.read_ticks(a.ticks), run, a.ticks, a.run_json)
             out = a.out
         else:
             ap.error("give RUN_DIR, or --ticks, --run-json and --out")

@@ -74,7 +74,7 @@ def experiment_key(folder_name, scenario_name=None):
 
 def load_run(run_dir):
     """(ticks, metrics) of one folder; writes run_dir/metrics.json."""
-    ticks, m = metrics_mod.load_dir(run_dir)
+    ticks, m = metrics_mod.load_dir(run_dir, allow_failed=True)   # a failed run: BenchFault below
     faults = []
     if m["bench_ok"] is False:
         faults.append("run.json says the run failed: %s" % (m["bench_error"] or "no reason given"))

@@ -147,6 +147,65 @@ class KnownAnswers(unittest.TestCase):
         with open(os.path.join(folder, "metrics.json")) as f:
             self.assertEqual(len(json.load(f)["warnings"]), 1)
 
+    def test_failed_run_is_refused(self):
+        """run.json ok: false (an interrupted run, ticks cut short): exit 2 naming the run,
+        no metrics.json; --allow-failed scores it (issue 25)."""
+        folder = synth.make_run(os.path.join(self.d, "failed"), profile=synth.DS_NOCPG,
+                                run_overrides={"ok": False, "error": "interrupted by SIGINT"})
+        r = run_cli(folder)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn(folder + ": run.json says the run failed (ok: false: interrupted by SIGINT)",
+                      r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(folder, "metrics.json")))
+        with self.assertRaises(silrun.InputError):
+            metrics.compute_dir(folder)
+        r = run_cli(folder, "--allow-failed")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(folder, "metrics.json")) as f:
+            self.assertIs(json.load(f)["bench_ok"], False)
+        r = run_cli("--ticks", os.path.join(folder, "ticks.csv"), "--run-json",
+                    os.path.join(folder, "run.json"), "--out", os.path.join(self.d, "m.json"))
+        self.assertEqual(r.returncode, 2, r.stderr)
+
+    def test_two_pushes_agree_with_the_ticks(self):
+        """A second push (run.json "pushes"): the ticks' push force, on from the first start
+        to the last end, is no disagreement (issue 25); a real one still warns."""
+        folder = synth.make_run(os.path.join(self.d, "two"), profile=synth.DS_NOCPG)
+        tp = os.path.join(folder, "ticks.csv")
+        with open(tp) as f:
+            lines = f.read().splitlines()
+        cols = lines[0].split(",")
+        it, ifx = cols.index("t_s"), cols.index("push_fx_n")
+        for i in range(1, len(lines)):
+            row = lines[i].split(",")
+            if 5.0 - 1e-9 <= float(row[it]) < 5.1 - 1e-9:
+                row[ifx] = "6.0"
+                lines[i] = ",".join(row)
+        with open(tp, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        rp = os.path.join(folder, "run.json")
+        with open(rp) as f:
+            run = json.load(f)
+        run["scenario"]["pushes"] = [dict(run["scenario"]["push"], section="push"),
+                                     {"section": "push.b", "start_s": 5.0, "duration_s": 0.1,
+                                      "force_n": [6.0, 0.0, 0.0]}]
+        with open(rp, "w") as f:
+            json.dump(run, f)
+        r = run_cli(folder)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertNotIn("warning", r.stderr)
+        with open(os.path.join(folder, "metrics.json")) as f:
+            m = json.load(f)
+        self.assertEqual(m["warnings"], [])
+        self.assertAlmostEqual(m["push_start_s"], 3.0, delta=TOL)   # the first push
+        self.assertAlmostEqual(m["push_end_s"], 3.25, delta=TOL)
+        run["scenario"]["pushes"][1]["start_s"] = 6.0   # the ticks say 5.0: a disagreement
+        with open(rp, "w") as f:
+            json.dump(run, f)
+        r = run_cli(folder)
+        self.assertIn("differs from run.json", r.stderr)
+
     def test_push_timing_from_ticks_without_scenario_push(self):
         folder = synth.make_run(os.path.join(self.d, "p"), profile=synth.DS_NOCPG,
                                 push_start=2.5, push_dur=0.4,
