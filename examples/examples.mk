@@ -19,3 +19,5 @@ $(EX_REPLAY): examples/replay_frames.c $(EX_STAMP)
 
 ALL_TARGETS  += $(EX_REPLAY)
 TEST_SCRIPTS += "SIL_BIN_DIR=$(CURDIR)/$(SIL_DIR) SIL_SCENE=$(CURDIR)/$(SIL_SCENE) sh tests/examples/test_replay_frames.sh $(EX_REPLAY) $(SIL_REPLAY) $(BUILD)/tests/examples"
+# make install with a relative and a ~/ PREFIX, and the ones it refuses (tests/examples/test_install.sh)
+TEST_SCRIPTS += "MAKE=$(MAKE) CC=$(CC) sh tests/examples/test_install.sh $(BUILD)/tests/install"
