@@ -114,6 +114,13 @@ n=$(grep -c "	sil\.[a-z_]*_t	" "$out/spy.txt")
 env -u DISPLAY SIL_JAR=$jar sh sil/tools/sil-spy "$out/run" >/dev/null 2>"$out/spy-nodisplay.err"
 rc=$?
 [ $rc -eq 1 ] && grep -q "DISPLAY is not set" "$out/spy-nodisplay.err" || fail "sil-spy without a display: exit $rc"
+# a display that cannot be reached (no X server on :97): one line, as make replay says it,
+# not Java's stack trace
+[ ! -e /tmp/.X11-unix/X97 ] || fail "an X server is on :97 here: the unreachable-display case needs a free number"
+DISPLAY=:97 SIL_JAR=$jar sh sil/tools/sil-spy "$out/run" >/dev/null 2>"$out/spy-unreachable.err"
+rc=$?
+[ $rc -eq 1 ] && [ "$(wc -l < "$out/spy-unreachable.err")" -eq 1 ] && grep -q "cannot reach the X display" "$out/spy-unreachable.err" \
+  || { cat "$out/spy-unreachable.err"; fail "sil-spy with an unreachable display: exit $rc, not one line"; }
 
 # --- a 2 s video: frame count, size, the arrow only while pushed (2.50 - 2.70 s)
 $py sil/report/video.py "$out/run" --out "$out/smoke.mp4" --t0 1 --t1 3 --width 240 --height 200 \
