@@ -8,7 +8,8 @@
  *                          0 = global best (default 1)
  *   --restarts R           independent swarms, one after the other (default 6)
  *   --seed S               RNG seed, unsigned 64-bit (default 1)
- *   --threads N            evaluation threads (default 1; the result does not depend on it)
+ *   --threads N            threads (default 1; the result does not depend on it): with several
+ *                          restarts each runs whole swarms, with one they split its rounds
  *   --w W --c1 C --c2 C    inertia and acceleration (default 0.7298, 1.49618, 1.49618)
  *   --vmax F               velocity clamp, fraction of each bound's width (default 0.2)
  *   --lo a,b,c,d,e --hi a,b,c,d,e   bounds on (Tu, Tv, s0, b, wfe)
@@ -18,7 +19,9 @@
  *   --allow-negative-tau   let --lo reach Tu, Tv <= 0 (the reference optimiser's unbounded
  *                          search; the firmware rejects such vectors, so --out refuses them)
  *   --target F             stop after the first round whose best reaches F
- *   --goal F               report when the best first reached F (evals, s; no stop)
+ *   --goal F               stop after the first round whose best reaches F, and report when
+ *                          (goal_evals, goal_seconds in the JSON)
+ *   --keep-going           with --goal: report when, but run the whole search
  *   --csv FILE             convergence log (round, evals, best, parameters)
  *   --out FILE             write the firmware parameter header (atomically)
  *   --designed pso|published   which vector CPG_PARAMS_DESIGNED holds (default published)
@@ -163,10 +166,11 @@ int main(int argc, char **argv)
         const char *a = argv[i];
         if (strcmp(a, "--json") == 0) { json = true; continue; }
         if (strcmp(a, "--quiet") == 0) { prog.quiet = true; continue; }
+        if (strcmp(a, "--keep-going") == 0) { cfg.goal_continue = true; continue; }
         if (cli_objective_option(PROG, argc, argv, &i, &obj, &allow_negative_tau)) { continue; }
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             printf("usage: cpg-pso [--fitness pulse|corr] [--particles N] [--iterations N]\n"
-                   "  [--neighbours K] [--restarts R] [--goal F]\n"
+                   "  [--neighbours K] [--restarts R] [--goal F [--keep-going]]\n"
                    "  [--seed S] [--threads N] [--w W] [--c1 C] [--c2 C] [--vmax F]\n"
                    "  [--lo a,b,c,d,e] [--hi a,b,c,d,e] [--slope-factor K] [--tau T]\n"
                    "  [--omega W] [--amp A] [--rectified] [--allow-negative-tau] [--target F] [--csv FILE]\n"
@@ -250,6 +254,9 @@ int main(int argc, char **argv)
     if (cfg.neighbours < 0) {
         cli_die(PROG, "--neighbours must be 0 (global best) or more, got %d", cfg.neighbours);
     }
+    if (cfg.goal_continue && !cfg.use_goal) {
+        cli_die(PROG, "--keep-going is for --goal F (report when F was reached, run the whole search)");
+    }
     if (cfg.restarts < 1) {
         cli_die(PROG, "--restarts must be at least 1, got %d", cfg.restarts);
     }
@@ -303,6 +310,10 @@ int main(int argc, char **argv)
 
     if (cfg.use_target) {
         snprintf(target_txt, sizeof target_txt, " target=%.9g", cfg.target);
+    }
+    if (cfg.use_goal && !cfg.goal_continue) {   /* a stop: the result depends on it */
+        const size_t k = strlen(target_txt);
+        snprintf(target_txt + k, sizeof target_txt - k, " goal=%.9g", cfg.goal);
     }
     /* a single global-best swarm is what every header before these options recorded
      * (without naming it); other searches name their topology and restarts */
@@ -361,14 +372,14 @@ int main(int argc, char **argv)
         printf("{\"fitness_kind\": \"%s\", \"best\": %.9g, \"params\": ",
                fitness_kind_name(obj.kind), res.best);
         json_params(stdout, res.best_x);
-        printf(", \"evals\": %ld, \"iterations\": %d, \"nonfinite\": %ld, \"seconds\": %.4f, "
-               "\"evals_per_s\": %.0f, \"cpu_seconds\": %.4f, \"evals_per_cpu_s\": %.0f, "
+        printf(", \"evals\": %ld, \"evals_done\": %ld, \"iterations\": %d, \"nonfinite\": %ld, "
+               "\"seconds\": %.4f, \"evals_per_s\": %.0f, \"cpu_seconds\": %.4f, \"evals_per_cpu_s\": %.0f, "
                "\"restarts\": %d, \"best_run\": %d, \"goal_evals\": %ld, "
                "\"goal_seconds\": %.4f, \"goal_cpu_seconds\": %.4f, "
                "\"seed\": %llu, \"threads\": %d, \"particles\": %d, \"options\": \"%s\"}\n",
-               res.evals, res.iterations_done, res.nonfinite, res.seconds,
-               res.seconds > 0.0 ? (double)res.evals / res.seconds : 0.0, res.cpu_seconds,
-               res.cpu_seconds > 0.0 ? (double)res.evals / res.cpu_seconds : 0.0,
+               res.evals, res.evals_done, res.iterations_done, res.nonfinite, res.seconds,
+               res.seconds > 0.0 ? (double)res.evals_done / res.seconds : 0.0, res.cpu_seconds,
+               res.cpu_seconds > 0.0 ? (double)res.evals_done / res.cpu_seconds : 0.0,
                res.restarts_done, res.best_run, res.goal_evals, res.goal_seconds,
                res.goal_cpu_seconds, (unsigned long long)cfg.seed, cfg.threads, cfg.particles, options);
     } else {

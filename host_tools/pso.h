@@ -1,8 +1,9 @@
 /* Particle swarm optimisation (maximisation), bounded, seeded, multi-threaded.
  *
- * Synchronous PSO: every round evaluates the whole swarm (in parallel), then updates the
- * personal bests in particle order, then moves every particle with its own random
- * stream. The result therefore depends only on the seed and the options, never on the
+ * Synchronous PSO: every round evaluates the whole swarm, then updates the personal bests
+ * in particle order, then moves every particle with its own random stream. With several
+ * restarts the threads run whole swarms side by side; with one, they split its rounds
+ * (pso.c). The result therefore depends only on the seed and the options, never on the
  * number of threads or on timing.
  *
  *   v <- w v + c1 r1 (pbest - x) + c2 r2 (sbest - x),  |v_d| <= vmax_frac (hi_d - lo_d)
@@ -57,8 +58,10 @@ typedef struct {
     int restarts;         /* >= 1 independent swarms, one after the other         */
     bool use_target;      /* stop after the round where best >= target */
     double target;
-    bool use_goal;        /* record when best first reaches goal (no stop)  */
+    bool use_goal;        /* record when best first reaches goal, and stop after that
+                             round unless goal_continue                             */
     double goal;
+    bool goal_continue;   /* with use_goal: record it, run the whole search         */
     pso_eval_fn eval;
     void **thread_ctx;    /* [threads] context handed to eval, one per thread; the
                              values may differ, the fitness computed with each must not */
@@ -69,7 +72,10 @@ typedef struct {
 typedef struct {
     double best;                 /* -inf if no finite fitness was ever seen */
     double best_x[PSO_MAX_DIM];
-    long evals;
+    long evals;                  /* evaluations the result is made of (as one thread
+                                    would do them: never depends on the threads) */
+    long evals_done;             /* evaluations done: more than evals when swarms run
+                                    side by side and an earlier one stopped the search */
     int iterations_done;         /* rounds, over all restarts                */
     long nonfinite;              /* evaluations that returned NaN or Inf     */
     double seconds;              /* wall time of the run                     */

@@ -16,7 +16,8 @@
  *
  * usage:
  *   render --model scene.xml --out strip.png --qpos qpos.csv --times 3.0,3.5,4.2
- *          [--labels "a;b;c"] [--width 320] [--height 400]
+ *          [--labels "a;b;c"] [--width 320] [--height 400]   (a --labels caption wider
+ *          than its frame is refused, exit 2: it would be cut)
  *          [--azimuth 90] [--elevation -8] [--distance 1.3] [--lookat x,y,z]
  *   render --model scene.xml --out stand.png --key stance [--views 150,180,90] [...]
  *   --push-site SITE --push t0,t1,fx,fy,fz draws the push (world force, N) as a red arrow
@@ -54,6 +55,7 @@
 #define RENDER_MAX_SIDE_PX 4096
 #define RENDER_GAP_PX 4
 #define RENDER_LABEL_PX 28
+#define RENDER_LABEL_MARGIN_PX 2   /* a label must fit the frame with this much either side */
 #define PNG_STORED_BLOCK 65535u
 
 typedef struct {
@@ -403,6 +405,16 @@ static double geom_half_extent(const mjModel *m, const mjData *d, int g, int k)
 }
 
 /* World-frame bounding box of every geom not on the world body. */
+/* The width in pixels of text in MuJoCo's normal font (what mjr_label draws). */
+static int label_px(const mjrContext *con, const char *text)
+{
+    int px = 0;
+    for (const unsigned char *p = (const unsigned char *)text; *p; p++) {
+        px += (*p < 127) ? con->charWidth[*p] : con->charWidth['?'];
+    }
+    return px;
+}
+
 static void print_robot_box(const mjModel *m, const mjData *d, const char *label)
 {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -602,6 +614,13 @@ static void render_one(render_gl_t *g, const render_args_t *a)
             snprintf(label, sizeof label, "(%d) t = %.2f s", i + 1, a->times_s[i]);
         }
         mjrRect lab = {0, h - RENDER_LABEL_PX, w, RENDER_LABEL_PX};
+        if (a->n_labels > 0 && label_px(&g->con, label) > w - 2 * RENDER_LABEL_MARGIN_PX) {
+            /* a caption given with --labels is the caller's text: never cut it silently */
+            char why[160];
+            snprintf(why, sizeof why, "is %d px wide, the frame %d px: it would be cut (shorten it, "
+                     "or give a wider --width)", label_px(&g->con, label), w);
+            die("label '%s' %s", label, why);
+        }
         mjr_label(lab, mjFONT_NORMAL, label, 0.15f, 0.15f, 0.15f, 0.85f, 1.0f, 1.0f, 1.0f, &g->con);
         mjr_readPixels(frame, NULL, vp, &g->con);
         for (int r = 0; r < h; r++) { /* GL rows are bottom-up; PNG rows top-down */

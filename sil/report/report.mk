@@ -49,15 +49,16 @@ nao-picture: deps $(SIL_RENDER) ## render docs/figures/nao_standing.png
 SIL_DOCS_FIGURES := $(foreach e,ds_push_x ss_left_push_y,$(foreach f,overlay snapshots nocpg_panels cpg_panels,$(e)_$(f).png))
 # and, when present, each paper experiment on the other plant (docs/calibration.md)
 SIL_DOCS_EXTRA_FIGURES := ds_push_x_motor_overlay.png ss_left_push_y_webots_overlay.png
-sil-docs-figures: ## copy the report's figures to docs/figures/sil_*.png
-	$(Q)for f in $(SIL_DOCS_FIGURES); do \
-	  test -f $(SIL_REPORT_DIR)/figures/$$f || { echo "sil-docs-figures: no $(SIL_REPORT_DIR)/figures/$$f (run make sil)"; exit 1; }; \
-	  cp $(SIL_REPORT_DIR)/figures/$$f docs/figures/sil_$$f; done
-	$(Q)for f in $(SIL_DOCS_EXTRA_FIGURES); do \
-	  if test -f $(SIL_REPORT_DIR)/figures/$$f; then cp $(SIL_REPORT_DIR)/figures/$$f docs/figures/sil_$$f; fi; done
+# A committed figure that the new one matches within the rendering tolerance is kept
+# (sil/report/docs_figures.py: the snapshot strips differ between machines at edges).
+sil-docs-figures: ## copy the report's figures to docs/figures/sil_*.png (kept where the same within the rendering tolerance)
+	$(Q)$(PYTHON) sil/report/docs_figures.py \
+	  $(foreach f,$(SIL_DOCS_FIGURES),$(SIL_REPORT_DIR)/figures/$(f)=docs/figures/sil_$(f)) \
+	  --optional $(foreach f,$(SIL_DOCS_EXTRA_FIGURES),$(SIL_REPORT_DIR)/figures/$(f)=docs/figures/sil_$(f))
 
 # Tests: fast, synthetic runs with known answers (tests/sil_report/).
-TEST_SCRIPTS += "$(PYTHON) tests/sil_report/test_metrics.py" \
+TEST_SCRIPTS += "$(PYTHON) tests/sil_report/test_docs_figures.py" \
+                "$(PYTHON) tests/sil_report/test_metrics.py" \
                 "$(PYTHON) tests/sil_report/test_report.py $(SIL_RENDER)" \
                 "$(PYTHON) tests/sil_report/test_render.py $(SIL_RENDER)" \
                 "PYTHON=$(PYTHON) sh tests/sil_report/test_pyneeds.sh"

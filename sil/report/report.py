@@ -278,6 +278,15 @@ def strip_times(m, n=STRIP_FRAMES):
     return kept
 
 
+# The events a snapshot tile can be named by (strip_events); every caption
+# "(5) 10.00 s NAME" fits a STRIP_W frame (the renderer refuses one that would be cut;
+# test_report checks each): "peak lean" is the largest lean with the push, "swing back" the
+# largest against it.
+STRIP_EVENT_NAMES = ("push start", "push on", "fall", "fall + 0.5 s", "falling", "on the floor",
+                     "touchdown", "peak lean", "swing back", "settled + 1 s", "end of log",
+                     "not settled")
+
+
 def strip_events(m, n=STRIP_FRAMES):
     """strip_times() with the event each instant shows: [(t, name)]. An instant that only
     fills a gap says whether the push is on or the robot is falling or down, else ""."""
@@ -289,13 +298,13 @@ def strip_events(m, n=STRIP_FRAMES):
     else:
         if m["swing_foot_touchdown"] and m["swing_foot_touchdown_time_s"] is not None:
             named.append((m["swing_foot_touchdown_time_s"], "touchdown"))
-        named += [(m["forward_lean_time_s"], "peak lean with push"),
-                  (m["backward_swing_time_s"], "peak lean against push")]
+        named += [(m["forward_lean_time_s"], "peak lean"),
+                  (m["backward_swing_time_s"], "swing back")]
         if m["settle_time_s"] is not None:
             t_last = min(t_end, m["push_end_s"] + m["settle_time_s"] + 1.0)
             named.append((t_last, "settled + 1 s" if t_last < t_end else "end of log"))
         else:
-            named.append((t_end, "end of log (not settled)"))
+            named.append((t_end, "not settled"))
     out = []
     for t in strip_times(m, n):
         name = next((nm for tk, nm in named if abs(round(tk, 2) - t) < 1e-6), "")

@@ -209,9 +209,10 @@ static void test_restarts(void **state)
     if (r3.best_run == 0) {
         assert_true(r3.best == r1.best);
     }
-    /* a goal is recorded, not a stop; a target stops after that round */
+    /* with goal_continue a goal is recorded, not a stop; a target stops after that round */
     c.use_goal = true;
     c.goal = r1.best;
+    c.goal_continue = true;
     assert_int_equal(pso_run(&c, &rt), 0);
     assert_true(rt.goal_evals > 0 && rt.goal_evals <= 12L * 60L);
     assert_int_equal(rt.evals, 3L * 12L * 60L);
@@ -220,6 +221,80 @@ static void test_restarts(void **state)
     assert_int_equal(pso_run(&c, &rt), 0);
     assert_int_equal(rt.evals, rt.goal_evals);
     assert_int_equal(rt.restarts_done, 1);
+    /* a goal alone stops too (issue 25: the common case returns early) */
+    c.use_target = false;
+    c.goal_continue = false;
+    assert_int_equal(pso_run(&c, &rt), 0);
+    assert_int_equal(rt.evals, rt.goal_evals);
+    assert_int_equal(rt.restarts_done, 1);
+}
+
+/* The progress of every round, for comparing runs. */
+typedef struct {
+    int n;
+    int iteration[400];
+    long evals[400];
+    double best[400];
+    double x0[400];
+} trace_t;
+
+static void record(void *user, const pso_progress_t *pr)
+{
+    trace_t *t = user;
+    if (t->n < 400) {
+        t->iteration[t->n] = pr->iteration;
+        t->evals[t->n] = pr->evals;
+        t->best[t->n] = pr->best;
+        t->x0[t->n] = pr->best_x[0];
+        t->n++;
+    }
+}
+
+/* A goal that a later swarm reaches first: the search stops after that swarm's round, as
+ * one thread would, whatever the threads (which run swarms side by side and abandon the
+ * later ones); the progress is the same round by round. */
+static void test_goal_stop_threads(void **state)
+{
+    pso_config_t c = box(3, -2.0, 2.0, rosenbrock);
+    pso_result_t full, r[3];
+    static trace_t tr[3];
+    int k;
+    (void)state;
+    c.particles = 10;
+    c.iterations = 30;
+    c.neighbours = 1;
+    c.restarts = 5;
+    /* the first seed whose best comes from a middle swarm (2 or 3 of 0..4) */
+    for (c.seed = 1; c.seed < 200; c.seed++) {
+        assert_int_equal(pso_run(&c, &full), 0);
+        if (full.best_run >= 2 && full.best_run <= 3) {
+            break;
+        }
+    }
+    assert_true(full.best_run >= 2 && full.best_run <= 3);
+    c.use_goal = true;
+    c.goal = full.best;
+    c.progress = record;
+    for (k = 0; k < 3; k++) {
+        c.threads = k + 1;
+        c.progress_user = &tr[k];
+        assert_int_equal(pso_run(&c, &r[k]), 0);
+        assert_true(r[k].best == full.best);
+        assert_int_equal(r[k].best_run, full.best_run);
+        assert_int_equal(r[k].restarts_done, full.best_run + 1);
+        assert_int_equal(r[k].evals, r[k].goal_evals);
+        assert_true(r[k].evals < full.evals);
+        assert_true(r[k].evals_done >= r[k].evals);
+        assert_int_equal(r[k].evals, r[0].evals);
+        assert_int_equal(r[k].iterations_done, r[0].iterations_done);
+        assert_true(memcmp(r[k].best_x, r[0].best_x, sizeof r[0].best_x) == 0);
+        assert_int_equal(tr[k].n, r[k].iterations_done);
+        assert_true(memcmp(tr[k].iteration, tr[0].iteration, sizeof tr[0].iteration) == 0);
+        assert_true(memcmp(tr[k].evals, tr[0].evals, sizeof tr[0].evals) == 0);
+        assert_true(memcmp(tr[k].best, tr[0].best, sizeof tr[0].best) == 0);
+        assert_true(memcmp(tr[k].x0, tr[0].x0, sizeof tr[0].x0) == 0);
+    }
+    assert_int_equal(r[0].evals_done, r[0].evals);   /* one thread does no more */
 }
 
 static void test_threads_reproducible_restarts(void **state)
@@ -317,6 +392,7 @@ int main(void)
         cmocka_unit_test(test_ring_topology),
         cmocka_unit_test(test_restarts),
         cmocka_unit_test(test_threads_reproducible_restarts),
+        cmocka_unit_test(test_goal_stop_threads),
         cmocka_unit_test(test_threads_reproducible_cpg),
         cmocka_unit_test(test_config_check),
     };

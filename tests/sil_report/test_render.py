@@ -165,6 +165,11 @@ class Render(unittest.TestCase):
         with open(bad, "w") as f:
             f.write("t_s,q0,q1,q2,q3,q4,q5,q6\n0,0,0,0.25,1,0,0,0\n0.01,0,0,x,1,0,0,0\n")
         self.expect_error("line 3, column 4", "--model", BOX, "--qpos", bad, "--times", "0")
+        # a caption wider than its frame would be cut: refused, naming it
+        self.expect_error("label '(4) 7.21 s peak lean against push' is", "--model", BOX,
+                          "--qpos", q, "--times", "1", "--labels",
+                          "(4) 7.21 s peak lean against push", "--width", "240",
+                          "--height", "120")
 
     def test_batch_same_bytes_as_single(self):
         """--batch (one GL context for every line) writes, per line, exactly the PNG that

@@ -200,9 +200,12 @@ class Claims(unittest.TestCase):
         self.assertEqual([t for t, _ in ev], report.strip_times(base))
         names = dict(ev)
         self.assertEqual(names[5.0], "push start")
-        self.assertEqual(names[5.3], "peak lean with push")
-        self.assertEqual(names[5.9], "peak lean against push")
+        self.assertEqual(names[5.3], "peak lean")
+        self.assertEqual(names[5.9], "swing back")
         self.assertEqual(names[8.0], "settled + 1 s")
+        for e in (ev, report.strip_events(dict(base, settle_time_s=None))):
+            for _, name in e:
+                self.assertIn(name, report.STRIP_EVENT_NAMES + ("",))
         self.assertEqual(dict(report.strip_events(fall)),
                          {5.0: "push start", 5.3: "falling", 5.6: "fall", 5.85: "on the floor",
                           6.1: "fall + 0.5 s"})
@@ -309,6 +312,21 @@ class BadInput(unittest.TestCase):
 
 @unittest.skipIf(len(sys.argv) < 2, "no render program given")
 class WithRendering(unittest.TestCase):
+    def test_every_caption_fits(self):
+        """Every event a tile can be named by fits its STRIP_W frame at the widest time
+        ("(5) 10.00 s NAME"): the renderer refuses a caption it would cut (issue 25: "(4) 7.21
+        s peak lean agai")."""
+        with tempfile.TemporaryDirectory() as tmp:
+            run = synth.make_run(os.path.join(tmp, "run"), profile=[(3.0, 0.1)])
+            for name in report.STRIP_EVENT_NAMES:
+                r = subprocess.run([RENDER, "--model", BOX, "--qpos", os.path.join(run, "qpos.csv"),
+                                    "--times", "1", "--labels", "(5) 10.00 s " + name,
+                                    "--width", str(report.STRIP_W), "--height", "120",
+                                    "--out", os.path.join(tmp, "s.png")],
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                   universal_newlines=True)
+                self.assertEqual(r.returncode, 0, "%r: %s" % (name, r.stderr))
+
     def test_make_sil_report_claims(self):
         """`make sil-report` renders strips; CLAIMS=1 turns a failed claim into failure."""
         with tempfile.TemporaryDirectory() as tmp:
