@@ -8,7 +8,8 @@
 ##> CROSS_PREFIX=...    the cross toolchain's prefix (default arm-none-eabi-)
 ##> PYTHON=...          the scripts' interpreter (default Debian's /usr/bin/python3)
 ##> PARAMS_DESIGNED=pso with params: the firmware flies the PSO vector, not the published one
-##> BENCH_SEEDS=N       with bench: seeds 1..N of the PSO quality distribution (default 100)
+##> BENCH_FULL=1        with bench: the long figures (minutes): 100 PSO seeds run to the end, every tick under callgrind, 1000 PIL ticks; the default takes under a minute
+##> BENCH_SEEDS=N       with bench: seeds 1..N of the PSO's time to the goal (default 10; 100 with BENCH_FULL=1)
 #
 # Each directory contributes a fragment (<dir>/<dir>.mk) that appends to the
 # aggregate variables below; nothing in a fragment is built unless a target needs it.
@@ -35,6 +36,9 @@ FW_WARN := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion \
 SAN       := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 HOST_OPT  := -O2 -g
 FW_INC    := -Ifirmware
+
+# make bench: quick by default, the long figures with BENCH_FULL=1 (each bench fragment reads it).
+BENCH_MODE := $(if $(filter 1,$(BENCH_FULL)),full,quick)
 
 # Aggregates filled by the fragments.
 ALL_TARGETS     :=
@@ -65,7 +69,7 @@ check: deps $(CHECK_TARGETS) ## static checks: cppcheck; no heap, stdio or mutab
 test: deps all $(TEST_PROGRAMS) $(CHECK_TARGETS) ## build everything and run every test (CI runs this)
 	$(Q)sh tests/run_tests.sh $(TEST_PROGRAMS) -- $(TEST_SCRIPTS)
 
-bench: deps $(BENCH_TARGETS) ## tick cost, fitness throughput, PSO quality, SIL real-time factor
+bench: deps $(BENCH_TARGETS) ## tick cost, fitness throughput, PSO speed and quality, SIL real-time factor (under a minute; BENCH_FULL=1: minutes)
 
 figures: deps $(FIGURE_TARGETS) ## redraw docs/figures/cpg_*.png, pso_*.png from the C tools (names each file)
 

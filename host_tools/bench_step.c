@@ -6,7 +6,7 @@
  * how many fitness values differ by more than 1e-6 (docs/pso.md, "Throughput head-room").
  * Three sets of 100,000 vectors from a fixed xorshift stream: uniform in the default
  * bounds, within 1 % of the best known vector, within 5 % of the published one.
- * usage: bench-step */
+ * usage: bench-step [N]   (N vectors per set, default 100000; make bench's quick run: 20000) */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdint.h>
@@ -17,7 +17,7 @@
 #include "cpg_objective.h"
 #include "fitness.h"
 
-enum { N = 100000, BATCH = 64 };
+enum { N_DEFAULT = 100000, BATCH = 64 };
 
 static uint64_t g_rng = 0x9E3779B97F4A7C15ull;
 
@@ -36,17 +36,17 @@ static double cpu_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static double score_all(const cpg_params_t *p, const pulse_options_t *o, pulse_result_t *r)
+static double score_all(const cpg_params_t *p, int n, const pulse_options_t *o, pulse_result_t *r)
 {
     const double t0 = cpu_s();
     int i;
-    for (i = 0; i < N; i += BATCH) {
-        fit_pulse_batch(p + i, (N - i < BATCH) ? N - i : BATCH, o, r + i);
+    for (i = 0; i < n; i += BATCH) {
+        fit_pulse_batch(p + i, (n - i < BATCH) ? n - i : BATCH, o, r + i);
     }
     return cpu_s() - t0;
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
     static const char *names[3] = { "uniform in the bounds", "within 1% of the best known",
                                     "within 5% of the published" };
@@ -54,9 +54,20 @@ int main(void)
                                           -0.201238388 };
     static const double pub[CPG_DIM] = { 3.10412, 0.424391, 9.28835, 9.31659, -2.99902 };
     double lo[CPG_DIM], hi[CPG_DIM];
-    cpg_params_t *p = malloc(sizeof *p * N);
-    pulse_result_t *ra = malloc(sizeof *ra * N), *rb = malloc(sizeof *rb * N);
+    const long nl = (argc > 1) ? strtol(argv[1], NULL, 10) : N_DEFAULT;
+    const int N = (int)nl;
+    cpg_params_t *p;
+    pulse_result_t *ra, *rb;
     int set;
+
+    if (argc > 2 || nl < BATCH || nl > 10000000) {
+        fprintf(stderr, "bench-step: error: usage: bench-step [N], N vectors per set in [%d, 10000000]\n",
+                (int)BATCH);
+        return 2;
+    }
+    p = malloc(sizeof *p * (size_t)N);
+    ra = malloc(sizeof *ra * (size_t)N);
+    rb = malloc(sizeof *rb * (size_t)N);
 
     if (p == NULL || ra == NULL || rb == NULL) {
         fprintf(stderr, "bench-step: error: out of memory\n");
@@ -82,8 +93,8 @@ int main(void)
             }
             cpg_params_from_x(x, false, &p[i]);
         }
-        ta = score_all(p, &fw, ra);
-        tb = score_all(p, &mx, rb);
+        ta = score_all(p, N, &fw, ra);
+        tb = score_all(p, N, &mx, rb);
         for (i = 0; i < N; i++) {
             differ += (fabs(ra[i].fitness - rb[i].fitness) > 1e-6) ? 1 : 0;
             flips += (ra[i].fail != rb[i].fail) ? 1 : 0;

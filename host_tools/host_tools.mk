@@ -74,11 +74,12 @@ $(HT_BENCH_STEP): $(HT_DIR)/obj/bench_step.o $(HT_LIB_OBJS)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(HT_OPT) $^ $(HT_LIBS) -o $@
 
-# BENCH_SEEDS: seeds 1..N of the default search (quality distribution, ~1 s each)
-BENCH_SEEDS ?= 100
+# BENCH_SEEDS: seeds 1..N of the default search (time to the goal, well under 1 s each;
+# BENCH_FULL=1: 100, each run to its end for the final-best distribution, ~1-2 s each)
+BENCH_SEEDS ?= $(if $(filter full,$(BENCH_MODE)),100,10)
 .PHONY: bench-host-tools
-bench-host-tools: deps $(HT_PSO) $(HT_FITNESS) $(HT_BENCH_STEP) ## (part of bench) fitness throughput, step head-room, PSO quality over BENCH_SEEDS seeds
-	$(Q)sh host_tools/bench.sh $(HT_DIR) $(BENCH_SEEDS)
+bench-host-tools: deps $(HT_PSO) $(HT_FITNESS) $(HT_BENCH_STEP) ## (part of bench) 1 and 2 threads side by side, step head-room, PSO time to goal over BENCH_SEEDS seeds
+	$(Q)sh host_tools/bench.sh $(HT_DIR) $(BENCH_SEEDS) $(BENCH_MODE)
 
 BENCH_TARGETS += bench-host-tools
 

@@ -200,9 +200,9 @@ pil: deps $(SIL_BINS) $(SIL_PIL) $(PIL_ELF) ## the paper's four runs with the im
 	  $(PYTHON) sil/pil_summary.py $(PIL_OUT) $(SIL_PAPER_RUNS) || rc=1; exit $$rc
 
 # Frames per second the image sustains over the emulated serial link (no simulator), and
-# the round-trip split; part of make bench.
+# the round-trip split; part of make bench (300 ticks; 1000 with BENCH_FULL=1).
 pil-bench: deps $(SIL_PIL) $(PIL_ELF) ## (part of bench) frames/s the image sustains over the emulated serial link
 	$(Q)mkdir -p $(BUILD)/pil-bench
-	$(Q)$(SIL_PIL) --bench 1000 --qemu $(QEMU) --elf $(PIL_ELF) --report $(BUILD)/pil-bench/pil.json
+	$(Q)$(SIL_PIL) --bench $(if $(filter full,$(BENCH_MODE)),1000,300) --qemu $(QEMU) --elf $(PIL_ELF) --report $(BUILD)/pil-bench/pil.json
 	@$(PYTHON) -c 'import os; print("pil-bench: machine load average %.2f over 1 min on %d cores" % (os.getloadavg()[0], os.cpu_count()))'
 BENCH_TARGETS += pil-bench
