@@ -344,6 +344,32 @@ static void test_default_search_reaches_goal(void **state)
     assert_non_null(strstr(text, "neighbours=1 restarts=6 target=0.36719"));
 }
 
+/* --goal stops the default search after the round that reaches the goal (issue 25: the
+ * common case returns early), with the same result and counts on 1 and 2 threads;
+ * --keep-going runs the whole search and records the same goal. */
+static void test_goal_stops(void **state)
+{
+    char cmd[2048], j1[8192], j2[8192], jk[8192];
+    (void)state;
+    snprintf(cmd, sizeof cmd, "%s/cpg-pso --quiet --json --seed 770003 --goal 0.36719 --threads 1", HT_BIN);
+    assert_int_equal(run(cmd, j1, sizeof j1), 0);
+    snprintf(cmd, sizeof cmd, "%s/cpg-pso --quiet --json --seed 770003 --goal 0.36719 --threads 2", HT_BIN);
+    assert_int_equal(run(cmd, j2, sizeof j2), 0);
+    snprintf(cmd, sizeof cmd, "%s/cpg-pso --quiet --json --seed 770003 --goal 0.36719 --keep-going "
+             "--threads 2", HT_BIN);
+    assert_int_equal(run(cmd, jk, sizeof jk), 0);
+    assert_true(json_num(j1, "best") >= 0.36719);
+    assert_true(json_num(j1, "evals") == json_num(j1, "goal_evals"));
+    assert_true(json_num(j1, "evals") < 128.0 * 200.0 * 6.0);
+    assert_true(json_num(j1, "best") == json_num(j2, "best"));
+    assert_true(json_num(j1, "evals") == json_num(j2, "evals"));
+    assert_true(json_num(j2, "evals_done") >= json_num(j2, "evals"));
+    assert_true(json_num(jk, "evals") == 128.0 * 200.0 * 6.0);
+    assert_true(json_num(jk, "goal_evals") == json_num(j1, "goal_evals"));
+    assert_true(json_num(jk, "best") >= json_num(j1, "best"));
+    expect_bad("cpg-pso --quiet --keep-going --out %H", "--keep-going is for --goal");
+}
+
 static void test_reproducible_header(void **state)
 {
     char cmd[2048], a[16384], b[16384], h1[512], h2[512];
@@ -372,6 +398,7 @@ int main(void)
         cmocka_unit_test(test_header_round_trip),
         cmocka_unit_test(test_reproducible_header),
         cmocka_unit_test(test_default_search_reaches_goal),
+        cmocka_unit_test(test_goal_stops),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
