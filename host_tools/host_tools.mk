@@ -64,8 +64,11 @@ PARAMS_OPTS := --fitness pulse --seed 1 --particles 256 --iterations 2000 \
 
 .PHONY: params
 params: deps $(HT_PSO) ## regenerate firmware/cpg_params.h with the PSO (fixed seed)
-	$(Q)$(HT_PSO) $(PARAMS_OPTS) --threads 2 --out firmware/cpg_params.h --json
-	@echo "  wrote firmware/cpg_params.h"
+	$(Q)before=$$(cksum < firmware/cpg_params.h 2>/dev/null); \
+	  $(HT_PSO) $(PARAMS_OPTS) --threads 2 --out firmware/cpg_params.h --json && \
+	  if [ "$$before" = "$$(cksum < firmware/cpg_params.h)" ]; then \
+	    echo "  firmware/cpg_params.h unchanged (the search found the same header; not rewritten)"; \
+	  else echo "  wrote firmware/cpg_params.h"; fi
 
 # ---- make bench --------------------------------------------------------------------
 # bench-step: the step's head-room (firmware step against the 4x4 matrix step)

@@ -113,17 +113,23 @@ SIL_PARALLEL_TARGETS :=
 # A run is redone when its scenario, a node or the model changes; the .ok stamp exists only
 # after a successful run (a failed run leaves its outputs for inspection but no stamp).
 # The stem may hold a folder: build/sil/extra/X/.ok runs sil/scenarios/extra/X.ini.
-# Progress: each run prints one line when it ends, with how many of the runs are done.
+# Progress: each run prints one line when it ends, [k/N]: in make sil, k runs of the N this
+# make has to do (the stamps older than their inputs, counted first) are done, counted under a lock so that two runs
+# that end together print two counts, not one twice; run directly (make sil-runs), how many
+# of all the runs have stamps. A no-change make sil names no run (the sub-make's goal is the
+# phony sil-run-stamps, not each stamp: no "is up to date" line per run).
 $(SIL_DIR)/%/.ok: sil/scenarios/%.ini $(SIL_BINS) sil/sil-run sil/sil_run.py $(SIL_SCENE_DEPS)
 	@rm -f $@; mkdir -p $(dir $(@D))
 	$(Q)$(SIL_RUN_ENV) sh sil/sil-run $< $(SIL_RUN_FLAGS) --out $(@D) 2>$(@D).err || { cat $(@D).err; rm -f $(@D).err; exit 1; }
 	$(Q)for f in ticks.csv qpos.csv run.log.lcm run.json; do \
 	  test -s $(@D)/$$f || { echo "sil: $* did not write $$f"; exit 1; }; done
-	$(Q)touch $@; rm -f $(@D).err
-	@n=$$(ls $(SIL_PAPER_OK) $(SIL_EXTRA_OK) 2>/dev/null | wc -l); \
+	@rm -f $(@D).err; touch $@; \
+	  n=$$(flock $(SIL_DIR)/.progress.lock sh -c 'if [ -n "$$2" ]; then n=$$(( $$(cat "$$1" 2>/dev/null || echo 0) + 1 )); \
+	    echo $$n > "$$1"; echo $$n; else shift 2; ls "$$@" 2>/dev/null | wc -l; fi' \
+	    sh $(SIL_DIR)/.progress "$(SIL_RUNS_TODO)" $(SIL_PAPER_OK) $(SIL_EXTRA_OK)) || n=?; \
 	  $(PYTHON) -c 'import json,sys; r=json.load(open(sys.argv[1])); \
 	  print("  SIL     [%3s/%s] %-44s %5.1fx real time" % (sys.argv[2], sys.argv[3], sys.argv[4], r["real_time_factor"]))' \
-	  $(@D)/run.json $$n $(words $(SIL_PAPER_OK) $(SIL_EXTRA_OK)) $*
+	  $(@D)/run.json $$n $(or $(SIL_RUNS_TODO),$(words $(SIL_PAPER_OK) $(SIL_EXTRA_OK))) $*
 SIL_PAPER_OK := $(patsubst %,$(SIL_DIR)/%/.ok,$(SIL_PAPER_RUNS))
 SIL_EXTRA_OK := $(patsubst %,$(SIL_DIR)/extra/%/.ok,$(SIL_EXTRA_RUNS))
 
@@ -145,9 +151,13 @@ sil: deps $(SIL_BINS) ## every push run (over all cores, in-process), then the r
 	$(Q)for d in $(SIL_DIR)/extra/*/; do [ -d "$$d" ] || continue; \
 	  [ -f "sil/scenarios/extra/$$(basename "$$d").ini" ] || { echo "  SIL     removing stale $$d"; rm -rf "$$d"; }; done
 ifneq ($(wildcard sil/report/report.mk),)
-	$(Q)$(MAKE) --no-print-directory -j$(SIL_JOBS) $(SIL_PAPER_OK) $(SIL_EXTRA_OK) sil-report-job $(SIL_PARALLEL_TARGETS)
+	$(Q)mkdir -p $(SIL_DIR) && echo 0 > $(SIL_DIR)/.progress; todo=0; \
+	  for r in $(SIL_PAPER_RUNS) $(addprefix extra/,$(SIL_EXTRA_RUNS)); do ok=$(SIL_DIR)/$$r/.ok; \
+	    if [ ! -f $$ok ] || [ -n "$$(find sil/scenarios/$$r.ini $(SIL_BINS) sil/sil-run sil/sil_run.py \
+	      $(SIL_SCENE_DEPS) -newer $$ok 2>/dev/null | head -1)" ]; then todo=$$((todo + 1)); fi; done; \
+	  $(MAKE) --no-print-directory -j$(SIL_JOBS) SIL_RUNS_TODO=$$todo sil-run-stamps sil-report-job $(SIL_PARALLEL_TARGETS)
 else
-	$(Q)$(MAKE) --no-print-directory -j$(SIL_JOBS) $(SIL_PAPER_OK) $(SIL_PARALLEL_TARGETS) $(SIL_EXTRA_OK)
+	$(Q)$(MAKE) --no-print-directory -j$(SIL_JOBS) sil-run-stamps $(SIL_PARALLEL_TARGETS)
 	@echo "sil: runs in $(SIL_DIR)/; no report fragment (sil/report/report.mk) yet"
 endif
 

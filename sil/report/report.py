@@ -148,9 +148,10 @@ def _rtf(m):
 
 
 def swing_settle_cells(a, b):
-    """Table cells 'backward swing a / b (rad)' and 'settle a / b (s)'; a or b may be None."""
-    return ("%.4f / %.4f" % (a["backward_swing_rad"] if a is not None else float("nan"),
-                             b["backward_swing_rad"] if b is not None else float("nan")),
+    """Table cells 'backward swing a / b (rad)' and 'settle a / b (s)'; a or b may be None.
+    The backward swing is its size (backward_swing_mag_rad, >= 0), as in the sweep's summary."""
+    return ("%.4f / %.4f" % (a["backward_swing_mag_rad"] if a is not None else float("nan"),
+                             b["backward_swing_mag_rad"] if b is not None else float("nan")),
             "%s / %s" % (_fmt(a["settle_time_s"], "", 2) if a is not None else "-",
                          _fmt(b["settle_time_s"], "", 2) if b is not None else "-"))
 
@@ -188,7 +189,7 @@ def claims_ds(no, yes):
     out.append(("double support: with the CPG the backward swing is at most half of that "
                 "without", ok,
                 "backward swing %.4f rad with CPG vs %.4f rad without (ratio %s, limit 0.5)%s"
-                % (0.0 - b1, 0.0 - b0, "n/a" if b0 == 0 else "%.2f" % (b1 / b0), why)))
+                % (b1, b0, "n/a" if b0 == 0 else "%.2f" % (b1 / b0), why)))
     s0, s1 = no["settle_time_s"], yes["settle_time_s"]
     sooner = s1 is not None and (s0 is None or s1 < s0)
     out.append(("double support: with the CPG the body angle settles sooner", sooner,
@@ -461,7 +462,7 @@ ROWS = (
     ("pitch rel. min / max (rad)", lambda m: "%.4f / %.4f" % (m["pitch_rel_min_rad"], m["pitch_rel_max_rad"])),
     ("roll rel. min / max (rad)", lambda m: "%.4f / %.4f" % (m["roll_rel_min_rad"], m["roll_rel_max_rad"])),
     ("lean with the push (rad)", lambda m: "%.4f at %.2f s" % (m["forward_lean_rad"], m["forward_lean_time_s"])),
-    ("backward swing (rad)", lambda m: "%.4f at %.2f s" % (m["backward_swing_rad"], m["backward_swing_time_s"])),
+    ("backward swing (rad)", lambda m: "%.4f at %.2f s" % (m["backward_swing_mag_rad"], m["backward_swing_time_s"])),
     ("settle time after push (s)", lambda m: _fmt(m["settle_time_s"], "", 2)),
     ("ZMP x min / max (mm)", lambda m: "%.1f / %.1f" % (m["zmp_x_min_m"] * 1e3, m["zmp_x_max_m"] * 1e3)),
     ("ZMP y min / max (mm)", lambda m: "%.1f / %.1f" % (m["zmp_y_min_m"] * 1e3, m["zmp_y_max_m"] * 1e3)),
@@ -485,8 +486,8 @@ def narrative(m):
         parts.append("leaned %.3f rad with the push (at %.2f s)" % (m["forward_lean_rad"],
                                                                     m["forward_lean_time_s"]))
         if m["backward_swing_mag_rad"] > 0.0:
-            parts.append("swung back to %.3f rad against it (at %.2f s)" % (
-                m["backward_swing_rad"], m["backward_swing_time_s"]))
+            parts.append("swung back %.3f rad against it (at %.2f s)" % (
+                m["backward_swing_mag_rad"], m["backward_swing_time_s"]))
         else:
             parts.append("never swung back against it")
         if m["swing_foot_touchdown"]:

@@ -68,11 +68,12 @@ class Claims(unittest.TestCase):
         self.assertEqual(set(c.values()), {"yes"})
         md = self.read_md()
         # the numbers behind the claims: synth.DS_* backward swings and settle times
-        self.assertIn("backward swing -0.0300 rad with CPG vs -0.0800 rad without", md)
+        # the size of the swing, as the sweep's summary gives it (issue 25)
+        self.assertIn("backward swing 0.0300 rad with CPG vs 0.0800 rad without", md)
         self.assertIn("0.85 s with CPG vs 1.75 s without", md)
         self.assertIn("right foot down at 6.10 s", md)
         self.assertIn("- Without the CPG: leaned 0.050 rad with the push (at 3.00 s), swung back "
-                      "to -0.080 rad against it (at 3.50 s), settled 1.75 s after the push.", md)
+                      "0.080 rad against it (at 3.50 s), settled 1.75 s after the push.", md)
         for f in ("ds_push_x_overlay.png", "ss_left_push_y_overlay.png",
                   "ds_push_x_cpg_panels.png", "ss_left_push_y_nocpg_panels.png"):
             self.assertTrue(os.path.isfile(os.path.join(self.sil, "figures", f)), f)
@@ -92,7 +93,8 @@ class Claims(unittest.TestCase):
         self.assertEqual(c["double support: with the CPG the backward swing is at most half of "
                            "that without"], "NO")
         self.assertEqual(c["double support: the robot stays up in both runs"], "yes")
-        self.assertIn("-0.0500 rad with CPG vs -0.0800 rad without (ratio 0.62", self.read_md())
+        self.assertIn("0.0500 rad with CPG vs 0.0800 rad without (ratio 0.62", self.read_md())
+        self.assertIn("| backward swing (rad) | 0.0800 at 3.50 s | 0.0500 at 3.60 s |", self.read_md())
         # without --claims the same inputs are a successful report
         self.assertEqual(run_report(self.sil, "--no-render").returncode, 0)
 
@@ -343,7 +345,8 @@ class WithRendering(unittest.TestCase):
             # the strips live on in the snapshots figures only; every figure written is linked
             self.assertFalse([f for f in figs if f.endswith("_strip.png")])
             self.assertFalse([f for f in figs if ".raw" in f or ".tmp" in f])
-            md = open(os.path.join(sil, "report.md")).read()
+            with open(os.path.join(sil, "report.md")) as f:
+                md = f.read()
             self.assertEqual([f for f in figs if "(figures/%s)" % f not in md], [])
             self.assertIn("6 of 6 claims hold", r.stdout)
             cmd.append("SIL_REPORT_FLAGS=--no-plots")

@@ -57,7 +57,8 @@ class RealPair(unittest.TestCase):
                    "--out", os.path.join(d, "out"), os.path.join(ROOT, "tests", "sil", "smoke.ini")]
             r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
             self.assertEqual(r.returncode, 0, r.stderr + r.stdout)
-            table = open(os.path.join(d, "out", "step_check.md")).read()
+            with open(os.path.join(d, "out", "step_check.md")) as f:
+                table = f.read()
             self.assertIn("| smoke | motor | 2 |", table)
             self.assertIn("| ok |", table)
             self.assertIn("1 of 1 scenarios within tolerance", table)
