@@ -58,7 +58,13 @@ _CASE_KEYS = {}   # [cases] name -> its keys (a point's label names the case, no
 
 # ------------------------------------------------------------------------ the sweep file
 
+_DECIMAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
 def _num(s, where):
+    """A decimal number, the scenario files' one grammar (no hex, inf, nan or 1_000)."""
+    if not _DECIMAL.fullmatch(s.strip()):
+        raise SweepError("%s: '%s' is not a (decimal) number" % (where, s))
     try:
         v = float(s)
     except ValueError:

@@ -61,7 +61,12 @@ printf '[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[axes]\npush.force_
 $SW "$OUT/rep.sweep" --out "$OUT/rep" > "$OUT/rep.log" 2>&1; rc=$?
 [ $rc = 2 ] && grep -q "rep.sweep:4: push.force_n lists the same value twice" "$OUT/rep.log" \
   || { cat "$OUT/rep.log"; fail "5 0 0, 5.0 0 0: exit $rc, or no error"; }
-[ ! -e "$OUT/rep" ] && [ ! -e "$OUT/bom" ] || fail "a bad file made a sweep folder"
+# one number grammar, the scenarios' decimal one (Python's float() would take 1_0 as 10)
+printf '[sweep]\nscenario = sil/scenarios/ds_push_x_cpg.ini\n[axes]\npush.direction_deg = 0, 1_0\n' > "$OUT/num.sweep"
+$SW "$OUT/num.sweep" --out "$OUT/num" > "$OUT/num.log" 2>&1; rc=$?
+[ $rc = 2 ] && grep -q "num.sweep:4: '1_0' is not a (decimal) number" "$OUT/num.log" \
+  || { cat "$OUT/num.log"; fail "1_0: exit $rc, or not refused"; }
+[ ! -e "$OUT/rep" ] && [ ! -e "$OUT/bom" ] && [ ! -e "$OUT/num" ] || fail "a bad file made a sweep folder"
 
 # --- --fail-on-worse: exit 4 naming the point; without it 0 ---------------------------------
 printf '[sweep]\nscenario = %s/sil/scenarios/ds_push_x_cpg.ini\n[set]\nmodel.profile = motor\nscenario.duration_s = 5\npush.start_s = 3.0\npush.force_n = 10 0 0\ncontroller.cpg.kx_m = -0.1\ncontroller.cpg.kp_rad = -0.3\n' \
