@@ -128,9 +128,6 @@ def interrupt(sig=signal.SIGINT):
             pass
 
 
-def interrupted():
-    return _STOP.is_set()
-
 
 def check(scenario, sets):
     """sil-sim --check: (True, the resolved scenario without its file path) or (False, the
