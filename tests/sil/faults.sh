@@ -9,10 +9,12 @@ PY=${PYTHON:-/usr/bin/python3}
 OUT=${SIL_TEST_OUT:-build/tests/sil}/faults
 fail() { echo "faults.sh: FAIL: $*"; exit 1; }
 rm -rf "$OUT" && mkdir -p "$OUT"
-run() { # name, sil-run arguments after the scenario
+START=
+run() { # name, sil-run arguments after the scenario (with START set, the push at START s,
+  # not 2.5 s: a --set key may be given once)
   n=$1; shift
   sh sil/sil-run sil/scenarios/ds_push_x_cpg.ini --out "$OUT/$n" --set model.profile=motor \
-    --set scenario.duration_s=3.5 --set push.start_s=2.5 --set "push.force_n=12 0 0" "$@" \
+    --set scenario.duration_s=3.5 --set push.start_s=${START:-2.5} --set "push.force_n=12 0 0" "$@" \
     > "$OUT/$n.log" 2>&1 || { cat "$OUT/$n.log"; fail "run $n"; }
 }
 run base --inproc
@@ -27,10 +29,12 @@ run fsr_stuck --inproc --set faults.fsr_fault=stuck --set faults.fsr_foot=right 
 run imu_bias --inproc --set "faults.imu_acc_bias_m_s2=0.5 -0.3 0.2" \
   --set "faults.imu_gyro_bias_rad_s=0.01 0.02 -0.03" --set "faults.torso_angle_bias_rad=0.02 -0.01"
 # mass: the push after the standing window (2.6-3.35 s)
-run mass_1 --inproc --set push.start_s=3.4 --set faults.sensor_latency_ticks=0 --set faults.mass_scale=1.0 \
+START=3.4
+run mass_1 --inproc --set faults.sensor_latency_ticks=0 --set faults.mass_scale=1.0 \
   --set faults.floor_friction=1.0
-run mass_12 --inproc --set push.start_s=3.4 --set faults.mass_scale=1.2
-run mass_torso --inproc --set push.start_s=3.4 --set faults.mass_scale=2 --set faults.mass_body=torso
+run mass_12 --inproc --set faults.mass_scale=1.2
+run mass_torso --inproc --set faults.mass_scale=2 --set faults.mass_body=torso
+START=
 run mu_01 --inproc --set faults.floor_friction=0.1
 run mu_03 --inproc --set faults.floor_friction=0.3
 ALL="--set faults.sensor_latency_ticks=2 --set faults.command_loss_rate=0.2 --set faults.fsr_fault=dead
