@@ -112,8 +112,8 @@ const char *pso_config_check(const pso_config_t *c)
 
 /* Threads. With several restarts (the default search: 6), each thread runs whole swarms,
  * taken in order from an atomic counter, with its own arrays and fitness context: nothing is
- * shared within a round, so two threads do the six swarms in the time of three. With one
- * swarm (restarts = 1) the rounds are split instead: the swarm is cut into chunks of
+ * shared within a round, so two free cores can do the six swarms in the time of three. With
+ * one swarm (restarts = 1) the rounds are split instead: the swarm is cut into chunks of
  * PSO_CHUNK particles handed out through an atomic counter, and the main thread, which takes
  * chunks itself, waits only for chunks another thread has taken, never for a thread to wake
  * up (on a loaded machine a helper that wakes late costs nothing but its help). Either way a
