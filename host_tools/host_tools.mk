@@ -67,8 +67,11 @@ PARAMS_OPTS := --fitness pulse --seed 1 --particles 256 --iterations 2000 \
 # (make params CTL_TICK_US=12000; firmware/cpg_params_tick.h picks it).
 PARAMS_HEADER := firmware/$(if $(filter 10000,$(CTL_TICK_US)),cpg_params.h,cpg_params_$(patsubst %000,%,$(CTL_TICK_US))ms.h)
 params: deps $(HT_PSO) ## regenerate firmware/cpg_params.h with the PSO (fixed seed; CTL_TICK_US=12000: cpg_params_12ms.h)
-	$(Q)$(HT_PSO) $(PARAMS_OPTS) --threads 2 --out $(PARAMS_HEADER) --json
-	@echo "  wrote $(PARAMS_HEADER)"
+	$(Q)before=$$(cksum < $(PARAMS_HEADER) 2>/dev/null); \
+	  $(HT_PSO) $(PARAMS_OPTS) --threads 2 --out $(PARAMS_HEADER) --json && \
+	  if [ "$$before" = "$$(cksum < $(PARAMS_HEADER))" ]; then \
+	    echo "  $(PARAMS_HEADER) unchanged (the search found the same header; not rewritten)"; \
+	  else echo "  wrote $(PARAMS_HEADER)"; fi
 
 # ---- make bench --------------------------------------------------------------------
 # bench-step: the step's head-room (firmware step against the 4x4 matrix step)
@@ -77,11 +80,12 @@ $(HT_BENCH_STEP): $(HT_DIR)/obj/bench_step.o $(HT_LIB_OBJS)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(HT_OPT) $^ $(HT_LIBS) -o $@
 
-# BENCH_SEEDS: seeds 1..N of the default search (quality distribution, ~1 s each)
-BENCH_SEEDS ?= 100
+# BENCH_SEEDS: seeds 1..N of the default search (time to the goal, well under 1 s each;
+# BENCH_FULL=1: 100, each run to its end for the final-best distribution, ~1-2 s each)
+BENCH_SEEDS ?= $(if $(filter full,$(BENCH_MODE)),100,10)
 .PHONY: bench-host-tools
-bench-host-tools: deps $(HT_PSO) $(HT_FITNESS) $(HT_BENCH_STEP) ## (part of bench) fitness throughput, step head-room, PSO quality over BENCH_SEEDS seeds
-	$(Q)sh host_tools/bench.sh $(HT_DIR) $(BENCH_SEEDS)
+bench-host-tools: deps $(HT_PSO) $(HT_FITNESS) $(HT_BENCH_STEP) ## (part of bench) 1 and 2 threads side by side, step head-room, PSO time to goal over BENCH_SEEDS seeds
+	$(Q)sh host_tools/bench.sh $(HT_DIR) $(BENCH_SEEDS) $(BENCH_MODE)
 
 BENCH_TARGETS += bench-host-tools
 

@@ -74,7 +74,7 @@ def experiment_key(folder_name, scenario_name=None):
 
 def load_run(run_dir):
     """(ticks, metrics) of one folder; writes run_dir/metrics.json."""
-    ticks, m = metrics_mod.load_dir(run_dir)
+    ticks, m = metrics_mod.load_dir(run_dir, allow_failed=True)   # a failed run: BenchFault below
     faults = []
     if m["bench_ok"] is False:
         faults.append("run.json says the run failed: %s" % (m["bench_error"] or "no reason given"))
@@ -148,9 +148,10 @@ def _rtf(m):
 
 
 def swing_settle_cells(a, b):
-    """Table cells 'backward swing a / b (rad)' and 'settle a / b (s)'; a or b may be None."""
-    return ("%.4f / %.4f" % (a["backward_swing_rad"] if a is not None else float("nan"),
-                             b["backward_swing_rad"] if b is not None else float("nan")),
+    """Table cells 'backward swing a / b (rad)' and 'settle a / b (s)'; a or b may be None.
+    The backward swing is its size (backward_swing_mag_rad, >= 0), as in the sweep's summary."""
+    return ("%.4f / %.4f" % (a["backward_swing_mag_rad"] if a is not None else float("nan"),
+                             b["backward_swing_mag_rad"] if b is not None else float("nan")),
             "%s / %s" % (_fmt(a["settle_time_s"], "", 2) if a is not None else "-",
                          _fmt(b["settle_time_s"], "", 2) if b is not None else "-"))
 
@@ -210,7 +211,7 @@ def claims_ds(no, yes):
     out.append(("double support: with the CPG the backward swing is at most half of that "
                 "without", ok,
                 "backward swing %.4f rad with CPG vs %.4f rad without (ratio %s, limit 0.5)%s"
-                % (0.0 - b1, 0.0 - b0, "n/a" if b0 == 0 else "%.2f" % (b1 / b0), why)))
+                % (b1, b0, "n/a" if b0 == 0 else "%.2f" % (b1 / b0), why)))
     s0, s1 = no["settle_time_s"], yes["settle_time_s"]
     sooner = s1 is not None and (s0 is None or s1 < s0)
     out.append(("double support: with the CPG the body angle settles sooner", sooner,
@@ -300,6 +301,15 @@ def strip_times(m, n=STRIP_FRAMES):
     return kept
 
 
+# The events a snapshot tile can be named by (strip_events); every caption
+# "(5) 10.00 s NAME" fits a STRIP_W frame (the renderer refuses one that would be cut;
+# test_report checks each): "peak lean" is the largest lean with the push, "swing back" the
+# largest against it.
+STRIP_EVENT_NAMES = ("push start", "push on", "fall", "fall + 0.5 s", "falling", "on the floor",
+                     "touchdown", "peak lean", "swing back", "settled + 1 s", "end of log",
+                     "not settled")
+
+
 def strip_events(m, n=STRIP_FRAMES):
     """strip_times() with the event each instant shows: [(t, name)]. An instant that only
     fills a gap says whether the push is on or the robot is falling or down, else ""."""
@@ -311,13 +321,13 @@ def strip_events(m, n=STRIP_FRAMES):
     else:
         if m["swing_foot_touchdown"] and m["swing_foot_touchdown_time_s"] is not None:
             named.append((m["swing_foot_touchdown_time_s"], "touchdown"))
-        named += [(m["forward_lean_time_s"], "peak lean with push"),
-                  (m["backward_swing_time_s"], "peak lean against push")]
+        named += [(m["forward_lean_time_s"], "peak lean"),
+                  (m["backward_swing_time_s"], "swing back")]
         if m["settle_time_s"] is not None:
             t_last = min(t_end, m["push_end_s"] + m["settle_time_s"] + 1.0)
             named.append((t_last, "settled + 1 s" if t_last < t_end else "end of log"))
         else:
-            named.append((t_end, "end of log (not settled)"))
+            named.append((t_end, "not settled"))
     out = []
     for t in strip_times(m, n):
         name = next((nm for tk, nm in named if abs(round(tk, 2) - t) < 1e-6), "")
@@ -474,7 +484,7 @@ ROWS = (
     ("pitch rel. min / max (rad)", lambda m: "%.4f / %.4f" % (m["pitch_rel_min_rad"], m["pitch_rel_max_rad"])),
     ("roll rel. min / max (rad)", lambda m: "%.4f / %.4f" % (m["roll_rel_min_rad"], m["roll_rel_max_rad"])),
     ("lean with the push (rad)", lambda m: "%.4f at %.2f s" % (m["forward_lean_rad"], m["forward_lean_time_s"])),
-    ("backward swing (rad)", lambda m: "%.4f at %.2f s" % (m["backward_swing_rad"], m["backward_swing_time_s"])),
+    ("backward swing (rad)", lambda m: "%.4f at %.2f s" % (m["backward_swing_mag_rad"], m["backward_swing_time_s"])),
     ("settle time after push (s)", lambda m: _fmt(m["settle_time_s"], "", 2)),
     ("ZMP x min / max (mm)", lambda m: "%.1f / %.1f" % (m["zmp_x_min_m"] * 1e3, m["zmp_x_max_m"] * 1e3)),
     ("ZMP y min / max (mm)", lambda m: "%.1f / %.1f" % (m["zmp_y_min_m"] * 1e3, m["zmp_y_max_m"] * 1e3)),
@@ -498,8 +508,8 @@ def narrative(m):
         parts.append("leaned %.3f rad with the push (at %.2f s)" % (m["forward_lean_rad"],
                                                                     m["forward_lean_time_s"]))
         if m["backward_swing_mag_rad"] > 0.0:
-            parts.append("swung back to %.3f rad against it (at %.2f s)" % (
-                m["backward_swing_rad"], m["backward_swing_time_s"]))
+            parts.append("swung back %.3f rad against it (at %.2f s)" % (
+                m["backward_swing_mag_rad"], m["backward_swing_time_s"]))
         else:
             parts.append("never swung back against it")
         if m["swing_foot_touchdown"]:

@@ -68,11 +68,12 @@ class Claims(unittest.TestCase):
         self.assertEqual(set(c.values()), {"yes"})
         md = self.read_md()
         # the numbers behind the claims: synth.DS_* backward swings and settle times
-        self.assertIn("backward swing -0.0300 rad with CPG vs -0.1300 rad without", md)
+        # the size of the swing, as the sweep's summary gives it (issue 25)
+        self.assertIn("backward swing 0.0300 rad with CPG vs 0.1300 rad without", md)
         self.assertIn("0.85 s with CPG vs 1.75 s without", md)
         self.assertIn("right foot down at 6.10 s", md)
         self.assertIn("- Without the CPG: leaned 0.100 rad with the push (at 3.00 s), swung back "
-                      "to -0.130 rad against it (at 3.50 s), settled 1.75 s after the push.", md)
+                      "0.130 rad against it (at 3.50 s), settled 1.75 s after the push.", md)
         for f in ("ds_push_x_overlay.png", "ss_left_push_y_overlay.png",
                   "ds_push_x_cpg_panels.png", "ss_left_push_y_nocpg_panels.png"):
             self.assertTrue(os.path.isfile(os.path.join(self.sil, "figures", f)), f)
@@ -92,7 +93,8 @@ class Claims(unittest.TestCase):
         self.assertEqual(c["double support: with the CPG the backward swing is at most half of "
                            "that without"], "NO")
         self.assertEqual(c["double support: the robot stays up in both runs"], "yes")
-        self.assertIn("-0.0800 rad with CPG vs -0.1300 rad without (ratio 0.62", self.read_md())
+        self.assertIn("0.0800 rad with CPG vs 0.1300 rad without (ratio 0.62", self.read_md())
+        self.assertIn("| backward swing (rad) | 0.1300 at 3.50 s | 0.0800 at 3.60 s |", self.read_md())
         # without --claims the same inputs are a successful report
         self.assertEqual(run_report(self.sil, "--no-render").returncode, 0)
 
@@ -200,9 +202,12 @@ class Claims(unittest.TestCase):
         self.assertEqual([t for t, _ in ev], report.strip_times(base))
         names = dict(ev)
         self.assertEqual(names[5.0], "push start")
-        self.assertEqual(names[5.3], "peak lean with push")
-        self.assertEqual(names[5.9], "peak lean against push")
+        self.assertEqual(names[5.3], "peak lean")
+        self.assertEqual(names[5.9], "swing back")
         self.assertEqual(names[8.0], "settled + 1 s")
+        for e in (ev, report.strip_events(dict(base, settle_time_s=None))):
+            for _, name in e:
+                self.assertIn(name, report.STRIP_EVENT_NAMES + ("",))
         self.assertEqual(dict(report.strip_events(fall)),
                          {5.0: "push start", 5.3: "falling", 5.6: "fall", 5.85: "on the floor",
                           6.1: "fall + 0.5 s"})
@@ -309,6 +314,21 @@ class BadInput(unittest.TestCase):
 
 @unittest.skipIf(len(sys.argv) < 2, "no render program given")
 class WithRendering(unittest.TestCase):
+    def test_every_caption_fits(self):
+        """Every event a tile can be named by fits its STRIP_W frame at the widest time
+        ("(5) 10.00 s NAME"): the renderer refuses a caption it would cut (issue 25: "(4) 7.21
+        s peak lean agai")."""
+        with tempfile.TemporaryDirectory() as tmp:
+            run = synth.make_run(os.path.join(tmp, "run"), profile=[(3.0, 0.1)])
+            for name in report.STRIP_EVENT_NAMES:
+                r = subprocess.run([RENDER, "--model", BOX, "--qpos", os.path.join(run, "qpos.csv"),
+                                    "--times", "1", "--labels", "(5) 10.00 s " + name,
+                                    "--width", str(report.STRIP_W), "--height", "120",
+                                    "--out", os.path.join(tmp, "s.png")],
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                   universal_newlines=True)
+                self.assertEqual(r.returncode, 0, "%r: %s" % (name, r.stderr))
+
     def test_make_sil_report_claims(self):
         """`make sil-report` renders strips; CLAIMS=1 turns a failed claim into failure."""
         with tempfile.TemporaryDirectory() as tmp:
@@ -325,7 +345,8 @@ class WithRendering(unittest.TestCase):
             # the strips live on in the snapshots figures only; every figure written is linked
             self.assertFalse([f for f in figs if f.endswith("_strip.png")])
             self.assertFalse([f for f in figs if ".raw" in f or ".tmp" in f])
-            md = open(os.path.join(sil, "report.md")).read()
+            with open(os.path.join(sil, "report.md")) as f:
+                md = f.read()
             self.assertEqual([f for f in figs if "(figures/%s)" % f not in md], [])
             self.assertIn("8 of 8 claims hold", r.stdout)
             cmd.append("SIL_REPORT_FLAGS=--no-plots")
