@@ -5,6 +5,7 @@
 #include <stddef.h>
 
 #include "cpg_params.h"
+#include "ctl_gains.h"
 
 #if CPG_PARAMS_DT_US != CTL_TICK_US
 #error "cpg_params.h was designed for another step than the controller tick CTL_TICK_US"
@@ -15,10 +16,22 @@
 
 /* ------------------------------------------------------------------ parameters */
 
+/* The gains a tuning study chose (ctl_gains.h, written by sil-tune --emit: docs/tune.md),
+ * applied over the hand-set defaults by name; the list ends with a NULL name. */
+typedef struct {
+    const char *name;
+    float value;
+} ctl_gain_t;
+
+static const ctl_gain_t ctl_gains[] = CTL_GAINS;
+
+#define CTL_GAIN_SLOTS ((unsigned)(sizeof ctl_gains / sizeof ctl_gains[0]))
+
 void ctl_params_default(ctl_params_t *p)
 {
     const cpg_params_t designed = CPG_PARAMS_DESIGNED;
     int j;
+    unsigned g;
     est_params_default(&p->est);
     mod_params_default(&p->mod);
     seq_params_default(&p->seq);
@@ -43,6 +56,12 @@ void ctl_params_default(ctl_params_t *p)
     p->stance_rad[NAO_R_SHOULDER_ROLL] = -0.1f;
     p->stance_rad[NAO_L_ELBOW_YAW] = -1.57f;
     p->stance_rad[NAO_R_ELBOW_YAW] = 1.57f;
+    for (g = 0u; g < CTL_GAIN_SLOTS; g++) {
+        if (ctl_gains[g].name == (const char *)0) {
+            break;
+        }
+        (void)ctl_params_set(p, ctl_gains[g].name, ctl_gains[g].value);
+    }
 }
 
 typedef enum { PK_F32 = 0, PK_BOOL, PK_U8 } ctl_param_kind_t;

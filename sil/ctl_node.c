@@ -4,11 +4,13 @@
  * at once. Protocol: docs/sil.md.
  *
  * usage: sil-ctl [--lcm URL [--lcm-up URL]] [--startup-timeout-s S] [--idle-timeout-s S] [--quiet]
- *                [--hops FILE]
+ *                [--hops FILE] | --params
  * --lcm-up URL: publish the answers there rather than on --lcm (sil-run gives each direction its
  * own udpm port, so that no node's receive thread wakes up for its own datagrams).
  * --hops FILE: the per-frame timestamps of the round trip (sil/sil_hops.h), written when the
- * run ends, for the simulator's run.json "transport_hops_us" (sil-run passes it to both). */
+ * run ends, for the simulator's run.json "transport_hops_us" (sil-run passes it to both).
+ * --params: print every controller parameter (ctl_params_set names) and its default, one
+ * "NAME VALUE" a line, and exit (sil-tune reads the defaults of the gains it tunes). */
 #define _POSIX_C_SOURCE 200809L
 #include <lcm/lcm.h>
 #include <stdbool.h>
@@ -16,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ctl.h"
 #include "ctl_node_core.h"
 #include "sil_msg.h"
 #include "sil_util.h"
@@ -29,8 +32,21 @@ static void sil_ctl_close(sil_ctl_node_t *n)
 static int usage(void)
 {
     fprintf(stderr, "usage: sil-ctl [--lcm URL [--lcm-up URL]] [--startup-timeout-s S] [--idle-timeout-s S] "
-                    "[--quiet] [--hops FILE]\n");
+                    "[--quiet] [--hops FILE] | --params\n");
     return 2;
+}
+
+/* Every parameter's default, "NAME VALUE" a line (%.9g: the float exactly). */
+static int print_params(void)
+{
+    static ctl_params_t p;
+    ctl_params_default(&p);
+    for (unsigned i = 0; i < ctl_param_count(); i++) {
+        float v = 0.0f;
+        if (ctl_params_get(&p, ctl_param_name(i), &v) != 0) return 1;
+        printf("%s %.9g\n", ctl_param_name(i), (double)v);
+    }
+    return fflush(stdout) == 0 ? 0 : 1;
 }
 
 int main(int argc, char **argv)
@@ -51,6 +67,7 @@ int main(int argc, char **argv)
             if (*end || !(idle_s > 0.0)) return usage();
         } else if (strcmp(argv[i], "--hops") == 0 && i + 1 < argc) hops_path = argv[++i];
         else if (strcmp(argv[i], "--quiet") == 0) n.quiet = true;
+        else if (strcmp(argv[i], "--params") == 0 && argc == 2) return print_params();
         else return usage();
     }
     {
