@@ -33,6 +33,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -93,8 +94,11 @@ def parse_values(text, where):
 
 
 class Sweep:
-    def __init__(self, path):
+    def __init__(self, path, extra=()):
+        """extra: names of further sections the file may hold, left to the caller (a study
+        file of sil-tune is a sweep file with its own sections: sil/tools/sil_tune.py)."""
         self.path = path
+        self.extra = tuple(extra)
         self.name = os.path.splitext(os.path.basename(path))[0]
         self.scenario = None
         self.controllers = CONTROLLERS["both"]
@@ -139,15 +143,17 @@ class Sweep:
             m = re.fullmatch(r"\[([a-z_]+)\]", line)
             if m:
                 section = m.group(1)
-                if section not in ("sweep", "set", "axes", "threshold", "cases"):
-                    raise SweepError("%s: unknown section [%s] (known: [sweep], [set], [axes], "
-                                     "[cases], [threshold])" % (w, section))
+                if section not in ("sweep", "set", "axes", "threshold", "cases") + self.extra:
+                    raise SweepError("%s: unknown section [%s] (known: %s)" % (w, section, ", ".join(
+                        "[%s]" % x for x in ("sweep", "set", "axes", "cases", "threshold") + self.extra)))
                 if section in sections:
                     raise SweepError("%s: duplicate section [%s] (first at line %d)" % (
                         w, section, sections[section]))
                 sections[section] = ln
                 if section == "threshold":
                     thr["line"] = ln
+                continue
+            if section in self.extra:
                 continue
             if section is None:
                 raise SweepError("%s: key outside a section" % w)
@@ -410,15 +416,23 @@ class Runner:
     """Submits jobs to a local thread pool or a Dask cluster; answers from the cache first."""
 
     def __init__(self, out, jobs, scheduler, keep_runs, build, progress_total, progress, retries=1,
-                 inproc=True):
+                 inproc=True, shared=None):
+        """shared: (executor, Dask client or None) that several runners submit to (sil-tune's
+        trials run side by side); close() leaves them open."""
         self.inproc = inproc
+        self.shared = shared
         self.out, self.keep, self.build, self.retries = out, keep_runs, build, retries
         self.tries = {}
         self.cache_dir = os.path.join(out, "runs")
         self.index_dir = os.path.join(self.cache_dir, "by_args")
         os.makedirs(self.index_dir, exist_ok=True)
         self.dask = None
-        if scheduler:
+        if shared is not None:
+            self.pool, self.client = shared
+            if self.client is not None:
+                import distributed
+                self.dask = distributed
+        elif scheduler:
             import distributed
             self.dask = distributed
             self.client = distributed.Client(scheduler, timeout="20s")
@@ -492,9 +506,9 @@ class Runner:
                 if ans.get("build") == self.build:
                     job["key"], job["resolved"] = ans["key"], ans["resolved"]
                     p = os.path.join(self.index_dir, job["prekey"])
-                    with open(p + ".tmp", "w") as f:
+                    with open(_tmp(p), "w") as f:
                         f.write(ans["key"] + "\n")
-                    os.replace(p + ".tmp", p)
+                    os.replace(_tmp(p), p)
                 elif ans["ok"]:
                     ans = dict(ans, ok=False, error="the worker's build %s is not this one %s"
                                % (ans["build"], self.build))
@@ -515,9 +529,9 @@ class Runner:
                     rec = {"key": job["key"], "build": self.build, "scenario": job["resolved"],
                            "metrics": ans["metrics"]}
                     p = os.path.join(self.cache_dir, job["key"] + ".json")
-                    with open(p + ".tmp", "w") as f:
+                    with open(_tmp(p), "w") as f:
                         json.dump(rec, f, sort_keys=True)
-                    os.replace(p + ".tmp", p)
+                    os.replace(_tmp(p), p)
                     ans = rec
                     ans["ok"] = True
             self.ran += 1
@@ -529,22 +543,31 @@ class Runner:
     def close(self):
         if self.bar:
             self.bar.close()
+        if self.shared is not None:
+            return
         if self.dask:
             self.client.close()
         else:
             self.pool.shutdown()
 
 
+def _tmp(path):
+    """A temporary name of path's own to this process and thread (runners of sil-tune's
+    trials may write the same run's record at once; the bytes are the same)."""
+    return "%s.%d-%d.tmp" % (path, os.getpid(), threading.get_ident())
+
+
 def result_ok(ans):
     return ans.get("ok", True) and ans.get("metrics") is not None
 
 
-def run_grid(sweep, res, runner, points):
-    """Every point with every controller. Returns rows [(point index, ctl, job, answer)]."""
+def run_grid(sweep, res, runner, points, check=True):
+    """Every point with every controller. Returns rows [(point index, ctl, job, answer)].
+    check=False: a run not resolved before is resolved by its worker (as a bisection run)."""
     rows, failed = [], []
     for i, pt in enumerate(points):
         for c in sweep.controllers:
-            job = res.resolve(pt, c)
+            job = res.resolve(pt, c, check=check)
             ans = runner.submit(job, (i, c))
             if ans is not None:
                 rows.append((i, c, job, ans))
