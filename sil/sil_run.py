@@ -1,6 +1,9 @@
 """sil-run: run one SIL scenario; both nodes supervised inside a private network namespace.
 
-usage: sil/sil-run SCENARIO.ini [--set section.key=value ...] [--out DIR] [--inproc]
+usage: sil/sil-run SCENARIO.ini [--set section.key=value ...] [--set-file FILE] [--out DIR] [--inproc]
+
+--set-file FILE: one --set a line (`section.key=value`; `#` comments, blank lines), as
+sil-tune writes the gains it chose (docs/tune.md); the --set keys given after it follow it.
 
 --inproc: one process, no network: sil-sim runs the controller node's handlers on its own
 memq:// LCM instance (the same encoded messages, the same ticks.csv, qpos.csv and LCM log as
@@ -67,7 +70,8 @@ def say(msg):
 
 
 def usage():
-    sys.stderr.write("usage: sil-run SCENARIO.ini [--set section.key=value ...] [--out DIR] [--inproc]\n")
+    sys.stderr.write("usage: sil-run SCENARIO.ini [--set section.key=value ...] [--set-file FILE] "
+                     "[--out DIR] [--inproc]\n")
     sys.exit(EXIT_INPUT)
 
 
@@ -231,6 +235,26 @@ def inner(spec):
 
 # ---- outside: arguments, checks, the namespace, the run folder -----------------------------
 
+def read_set_file(path):
+    """The --set items of a set file (one `section.key=value` a line, `#` comments); raises
+    ValueError('FILE:LINE: ...') on a line that is not one."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ValueError("%s: cannot read: %s" % (path, e))
+    out = []
+    for ln, raw in enumerate(lines, 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        key, eq, val = (x.strip() for x in line.partition("="))
+        if not eq or not val or not key or " " in key:
+            raise ValueError("%s:%d: expected section.key=value, got '%s'" % (path, ln, line))
+        out.append("%s=%s" % (key, val))
+    return out
+
+
 def parse_args(argv):
     scenario, sets, out, inproc = None, [], None, False
     i = 0
@@ -240,11 +264,17 @@ def parse_args(argv):
             inproc = True
             i += 1
             continue
-        if a in ("--set", "--out"):
+        if a in ("--set", "--out", "--set-file"):
             if i + 1 >= len(argv):
                 usage()
             if a == "--set":
                 sets.append(argv[i + 1])
+            elif a == "--set-file":
+                try:
+                    sets += read_set_file(argv[i + 1])
+                except ValueError as e:
+                    say(str(e))
+                    sys.exit(EXIT_INPUT)
             else:
                 if out is not None:
                     say("--out given twice ('%s' and '%s'): give one output folder" % (out, argv[i + 1]))

@@ -2,8 +2,8 @@
 """sil-sweep: push-recovery maps and robustness sweeps over many SIL runs (docs/sil.md "Sweeps").
 
 usage: sil/tools/sil_sweep.py SWEEP.sweep [--out DIR] [--jobs N | --scheduler tcp://HOST:PORT]
-                              [--set SECTION.KEY=VALUE ...] [--keep-runs] [--retries N]
-                              [--no-progress]
+                              [--set SECTION.KEY=VALUE ...] [--set-file FILE] [--keep-runs]
+                              [--retries N] [--no-progress]
 
 A sweep file (INI, `;` or `#` comments) names a base scenario and axes over any `section.key`
 that `sil-run --set` accepts; every point runs with and without the CPG unless
@@ -943,6 +943,8 @@ def main(argv=None):
                     help="run a failed run (bench failure, not a fall) again up to N times (default 1)")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="one more [set] key for every run (e.g. model.profile=motor)")
+    ap.add_argument("--set-file", action="append", default=[], metavar="FILE",
+                    help="one --set a line (a file sil-tune writes: the gains it chose)")
     ap.add_argument("--transport", choices=("inproc", "udpm"), default="inproc",
                     help="each run in one process over memq:// (default; the same results, "
                          "docs/sil.md) or as two processes over udpm in its own network namespace")
@@ -952,6 +954,15 @@ def main(argv=None):
         ap.error("--jobs must be >= 1")
     try:
         sweep = Sweep(a.sweep)
+        for sf in a.set_file:
+            sys.path.insert(0, os.path.join(ROOT, "sil"))
+            import sil_run   # sil/sil_run.py: the set file's reader, as sil-run --set-file reads it
+            try:
+                items = sil_run.read_set_file(sf)
+            except ValueError as e:
+                raise SweepError(str(e))
+            for st in items:
+                sweep.add_set(st)
         for st in a.set:
             sweep.add_set(st)
         out = a.out or os.path.join(ROOT, "build", "sweep", sweep.name)

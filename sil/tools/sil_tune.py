@@ -427,8 +427,12 @@ class Study:
             if any(q.key == p.key for q in self.params):
                 raise TuneError("%s: %s is given twice" % (w(ln), p.key))
             for part in self.parts:
-                if p.key in part.sweep.lines or any(p.key in ov for _, ov, _ in part.sweep.cases):
-                    raise TuneError("%s: %s is tuned, but %s sets it" % (w(ln), p.key, part.sweep.path))
+                sw = part.sweep
+                at = sw.lines.get(p.key)
+                if at is None:
+                    at = next((cl for _, ov, cl in sw.cases if p.key in ov), None)
+                if at is not None:
+                    raise TuneError("%s: %s is tuned, but %s sets it" % (w(ln), p.key, sw.where(at)))
             self.params.append(p)
         if not self.params:
             raise TuneError("%s: [params] names no gain" % w(slines["params"]))
@@ -1272,8 +1276,16 @@ def main(argv=None):
 
 
 def _check_bounds(study, jobs):
-    """Each gain at both ends (and every choice) on the first training push: sil-sim --check
-    accepts it, or the study line is named."""
+    """Every training push resolves (a bad case names its sweep file's line); then each gain
+    at both ends (and every choice) on the first training push: sil-sim --check accepts it,
+    or the study's line of the gain is named."""
+    for part in study.parts:
+        for ctl in ("cpg", "nocpg"):
+            sw = part.variant([], (ctl,))
+            try:
+                sil_sweep.Resolver(sw, "").resolve_all([(pt, ctl) for pt in part.points], jobs)
+            except SweepError as e:
+                raise TuneError(str(e))
     part = study.parts[0]
     items = []
     for p in study.params:
@@ -1283,25 +1295,17 @@ def _check_bounds(study, jobs):
     def one(item):
         p, v = item
         sw = part.variant(["%s=%s" % (p.key, _fmt(v))], ("cpg",))
-        scen = part.points[0].get("scenario") or sw.scenario[0]
-        sets = ["%s=%s" % (k, x) for k, x, _ in sw.sets] + \
-               ["%s=%s" % (k, x) for k, x in part.points[0].items() if k not in sil_sweep.PSEUDO]
-        ok, msg = sweep_run.check(scen, sets)
-        if not ok:
+        try:
+            sil_sweep.Resolver(sw, "").resolve(part.points[0], "cpg")
+        except SweepError as e:
+            msg = str(e).split(" (sil-sim --check")[0]
+            msg = msg[msg.find("sil-sim: "):] if "sil-sim: " in msg else msg
             return "%s:%d: %s = %s: %s" % (study.path, p.line, p.key, _fmt(v), msg)
         return None
     with cf.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
         for err in ex.map(one, items):
             if err:
                 raise TuneError(err)
-    # every training push resolves (a bad case names its sweep file's line)
-    for part in study.parts:
-        for ctl in ("cpg", "nocpg"):
-            sw = part.variant([], (ctl,))
-            try:
-                sil_sweep.Resolver(sw, "").resolve_all([(pt, ctl) for pt in part.points], jobs)
-            except SweepError as e:
-                raise TuneError(str(e))
 
 
 def _progress(a, total, initial):
@@ -1328,7 +1332,7 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
     before = sum(1 for t in opt.trials() if opt.finished(t))
     rc = 0
     n_prep = ev.prepare()
-    run_trials = a.point is None
+    run_trials = a.point in (None, "defaults")
     bar = _progress(a, study.trials, before) if run_trials else None
     ran_now = 0
     try:
@@ -1371,7 +1375,7 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
     finally:
         if bar is not None:
             bar.close()
-    trials = [t for t in opt.trials() if t.number < study.trials or a.point is not None]
+    trials = [t for t in opt.trials() if t.number < study.trials or not run_trials]
     atomic_write(os.path.join(out, "trials.csv"), trials_csv(study, trials))
     complete = [t for t in trials if t.state == S.COMPLETE]
     defaults_t = next((t for t in complete if t.user_attrs.get("defaults")), None)
@@ -1384,11 +1388,11 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
             return 2
         ranked = [chosen]
     validator = Validation(study, bench, ev)
-    if rc == 0 and a.point != "defaults":
+    if rc == 0:
         if not ranked:
             verdict = "no trial meets the constraints: nothing to recommend; the defaults stay"
         else:
-            for t in ranked[:study.candidates if a.point is None else 1]:
+            for t in ranked[:study.candidates if run_trials else 1]:
                 chosen = t
                 if defaults_t is not None and gains_of(study, t) == gains_of(study, defaults_t):
                     verdict = "the defaults are the best point (trial %d): nothing to change" % t.number
@@ -1417,8 +1421,6 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
                     break
                 verdict = ("trial %d is not recommended: worse than the defaults on %d held-out "
                            "pushes or map directions" % (t.number, val["worse"]))
-    elif a.point == "defaults":
-        verdict = "the hand-set defaults (--point defaults)"
     if len(study.objectives) > 1 and complete:
         pareto_figure(out, study, complete, front, chosen, defaults_t)
     runs_info = "%d runs now, %d from the cache (%d to prepare the baseline)" % (bench.ran, bench.cached, n_prep)
@@ -1452,6 +1454,7 @@ def _run_bar(a, desc):
 def _emit(a, study, digest, build, defaults, chosen, recommended, verdict, defaults_t, val):
     if a.point == "defaults":
         gains, label = [], "the hand-set defaults"
+        verdict = "the hand-set defaults, kept (--point defaults); the study: %s" % verdict
     elif recommended or a.point is not None:
         gains, label = gains_of(study, chosen), "trial %d" % chosen.number
     else:
@@ -1468,8 +1471,7 @@ def _emit(a, study, digest, build, defaults, chosen, recommended, verdict, defau
             evidence.append("held out: %s on %s, %d points: %d worse, %d better than the defaults" % (
                 os.path.basename(r["sweep"]), r["plant"], r["points"], len(r["worse_than_defaults"]),
                 len(r["better_than_defaults"])))
-    ht = header_text(study, digest, build, chosen, gains, defaults, verdict if gains else
-                     "%s (%s)" % (label, verdict or "no study point adopted"), evidence)
+    ht = header_text(study, digest, build, chosen, gains, defaults, verdict, evidence)
     setp = a.set_out or os.path.join(os.path.dirname(os.path.abspath(study.path)), study.name + ".set")
     for path, text in ((a.header, ht), (setp, set_file_text(study, digest, label, gains))):
         print("%s: %s %s" % (PROG, "wrote" if write_if_changed(path, text) else "unchanged",

@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include "ctl.h"
+#include "ctl_gains.h"
 #include "kin.h"
 
 typedef struct {
@@ -164,6 +165,30 @@ static double hip_height_fk(const fixture_t *f, int side)
     kin_leg_fk(&f->p.kin, (nao_side_t)side,
                &f->out.joint_target_rad[NAO_LEG_FIRST_JOINT((nao_side_t)side)], &a, &so);
     return -0.085 - so.p_m[2];
+}
+
+/* The gains of firmware/ctl_gains.h (written by sil-tune --emit): each names a parameter of
+ * the table, ctl_params_default() applies it, the list ends with a NULL name, and the result
+ * is a parameter set ctl_init() accepts. */
+static void test_gains(void **state)
+{
+    static const struct {
+        const char *name;
+        float value;
+    } gains[] = CTL_GAINS;
+    static fixture_t f;
+    int i;
+    (void)state;
+    ctl_params_default(&f.p);
+    assert_int_equal(CTL_GAINS_COUNT + 1, sizeof gains / sizeof gains[0]);
+    for (i = 0; i < CTL_GAINS_COUNT; i++) {
+        float v = NAN;
+        assert_non_null(gains[i].name);
+        assert_int_equal(ctl_params_get(&f.p, gains[i].name, &v), 0);
+        assert_float_equal(v, gains[i].value, 0.0);
+    }
+    assert_null(gains[CTL_GAINS_COUNT].name);
+    assert_int_equal(ctl_init(&f.p, &f.s), CTL_OK);
 }
 
 static void test_params(void **state)
@@ -684,6 +709,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_params),
+        cmocka_unit_test(test_gains),
         cmocka_unit_test(test_bad_first_frame),
         cmocka_unit_test(test_bad_frames_hold),
         cmocka_unit_test(test_seq_errors),
