@@ -6,7 +6,7 @@ DEB_PACKAGES := build-essential g++ make pkg-config \
   cppcheck valgrind libinih-dev libosmesa6-dev libgl1-mesa-dri \
   iproute2 util-linux qemu-system-arm clang libclang-rt-14-dev \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless ffmpeg libglfw3-dev xvfb xauth \
-  python3-distributed python3-tqdm
+  python3-distributed python3-tqdm python3-optuna
 
 DEPS_STAMP := $(BUILD)/.deps-ok
 

@@ -1423,7 +1423,10 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
                            "pushes or map directions" % (t.number, val["worse"]))
     if len(study.objectives) > 1 and complete:
         pareto_figure(out, study, complete, front, chosen, defaults_t)
-    runs_info = "%d runs now, %d from the cache (%d to prepare the baseline)" % (bench.ran, bench.cached, n_prep)
+    per = sorted(set((t.user_attrs.get("result") or {}).get("runs", 0) for t in complete))
+    runs_info = "%s runs per trial, %d runs once for the study (%s)" % (
+        "/".join(str(x) for x in per) or "0", n_prep,
+        "the baseline and the defaults' claim runs" if study.baseline == "shared" else "the defaults' claim runs")
     atomic_write(os.path.join(out, "summary.md"), summary_md(
         study, digest, build, trials, complete, front, ranked, chosen, val, verdict, defaults_t, runs_info))
     result = {"study": study.name, "file": os.path.relpath(os.path.abspath(study.path), ROOT),

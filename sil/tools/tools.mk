@@ -109,3 +109,21 @@ TEST_SCRIPTS += "$(SIL_RUN_ENV) PYTHON=$(PYTHON) SWEEP_TEST_OUT=$(CURDIR)/$(BUIL
 
 # The test of make step-check's tolerances and of one real pair (tests/sil_tools/).
 TEST_SCRIPTS += "$(SIL_RUN_ENV) $(PYTHON) tests/sil_tools/test_step_check.py"
+
+# ---- sil-tune (sil/tools/sil_tune.py; docs/tune.md) ---------------------------------------
+# make tune: the committed study (sil/tune/gains.study: the controller's gains against the
+# training pushes, Optuna TPE, then the held-out validation) into build/tune/gains/; a killed
+# study resumes. TUNE=FILE runs another study; TUNE_ARGS passes options (--emit writes the
+# recommended point as firmware/ctl_gains.h and sil/tune/NAME.set; --scheduler tcp://...;
+# --set model.profile=...; --plants ...).
+##> TUNE=FILE           with tune: the study file (default sil/tune/gains.study)
+##> TUNE_ARGS=...       with tune: sil_tune.py options (--emit, --jobs N, --scheduler tcp://HOST:PORT)
+TUNE      ?= sil/tune/gains.study
+TUNE_ARGS ?=
+.PHONY: tune
+tune: deps $(SIL_BINS) ## tune the controller's gains with Optuna on the bench (sil/tune/gains.study), validate on held-out pushes
+	$(Q)$(SIL_RUN_ENV) $(PYTHON) sil/tools/sil_tune.py $(TUNE) $(TUNE_ARGS)
+
+# The test (tests/tune/tune.sh): the tiny study on the local pool and on a local Dask cluster,
+# resume after a kill, determinism, --emit, bad study files.
+TEST_SCRIPTS += "$(SIL_RUN_ENV) PYTHON=$(PYTHON) TUNE_TEST_OUT=$(CURDIR)/$(BUILD)/tests/tune FW_HOST_LIB=$(CURDIR)/$(FW_HOST_LIB) sh tests/tune/tune.sh"
