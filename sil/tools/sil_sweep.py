@@ -931,16 +931,22 @@ def figures(out, sweep, points, trows, thr):
 
 # ------------------------------------------------------------------------ main
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
-    ap.add_argument("sweep")
+def add_pool_args(ap):
+    """The options sil-sweep and sil-tune share: the output folder, where the runs go, retries."""
     ap.add_argument("--out")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                     help="local runs at a time (default: every core)")
     ap.add_argument("--scheduler", help="tcp://HOST:PORT of a Dask distributed scheduler")
-    ap.add_argument("--keep-runs", action="store_true", help="keep every run folder in DIR/run_dirs/")
     ap.add_argument("--retries", type=int, default=1,
                     help="run a failed run (bench failure, not a fall) again up to N times (default 1)")
+    ap.add_argument("--no-progress", action="store_true")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    ap.add_argument("sweep")
+    add_pool_args(ap)
+    ap.add_argument("--keep-runs", action="store_true", help="keep every run folder in DIR/run_dirs/")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="one more [set] key for every run (e.g. model.profile=motor)")
     ap.add_argument("--set-file", action="append", default=[], metavar="FILE",
@@ -948,7 +954,6 @@ def main(argv=None):
     ap.add_argument("--transport", choices=("inproc", "udpm"), default="inproc",
                     help="each run in one process over memq:// (default; the same results, "
                          "docs/sil.md) or as two processes over udpm in its own network namespace")
-    ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     if a.jobs < 1:
         ap.error("--jobs must be >= 1")

@@ -1219,10 +1219,7 @@ def summary_md(study, digest, build, trials, complete, front, ranked, chosen, va
 def main(argv=None):
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("study")
-    ap.add_argument("--out")
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
-                    help="local runs at a time (default: every core)")
-    ap.add_argument("--scheduler", help="tcp://HOST:PORT of a Dask distributed scheduler")
+    sil_sweep.add_pool_args(ap)
     ap.add_argument("--seed", type=int, help="the sampler's seed (default: [study] seed)")
     ap.add_argument("--trials", type=int, help="trials in all (default: [study] trials)")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
@@ -1234,8 +1231,6 @@ def main(argv=None):
                     help="write the recommended point as the firmware's header and a --set file")
     ap.add_argument("--header", default=os.path.join(ROOT, DEFAULT_HEADER))
     ap.add_argument("--set-out", help="the --set file of --emit (default: beside the study file)")
-    ap.add_argument("--retries", type=int, default=1)
-    ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     if a.jobs < 1:
         ap.error("--jobs must be >= 1")

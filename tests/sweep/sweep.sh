@@ -14,33 +14,11 @@ SW="$PY sil/tools/sil_sweep.py --no-progress"
 fail() { echo "sweep.sh: FAIL: $*"; exit 1; }
 rm -rf "$OUT" && mkdir -p "$OUT"
 
-# Dask: scheduler and two single-thread workers, loopback only; they start while the
-# local pool runs, and are used after it
-PORT=$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-DPORT=$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export PYTHONPATH="$(pwd)/sil/tools${PYTHONPATH:+:$PYTHONPATH}"
-export DASK_DISTRIBUTED__WORKER__DAEMON=False
-dask-scheduler --host 127.0.0.1 --port "$PORT" --dashboard-address "127.0.0.1:$DPORT" --no-show \
-  > "$OUT/scheduler.log" 2>&1 &
-SCHED=$!
-W1= W2=
-# Workers first, then the scheduler; whatever has not ended 3 s later is killed (a worker
-# that lost its scheduler may ignore SIGTERM while it tries to reconnect).
-cleanup() {
-  for p in $W1 $W2 $SCHED; do kill "$p" 2>/dev/null; done
-  for i in 1 2 3 4 5 6; do
-    alive=; for p in $W1 $W2 $SCHED; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ -z "$alive" ] && break; sleep 0.5
-  done
-  for p in $W1 $W2 $SCHED; do kill -9 "$p" 2>/dev/null; done
-  wait 2>/dev/null
-}
-trap cleanup EXIT
-for w in 1 2; do
-  dask-worker "tcp://127.0.0.1:$PORT" --host 127.0.0.1 --nthreads 1 --no-nanny --no-dashboard \
-    --local-directory "$OUT/dask-w$w" > "$OUT/worker$w.log" 2>&1 &
-  eval W$w=$!
-done
+# Dask: scheduler and two single-thread workers, loopback only (tests/sweep/dask.sh); they
+# start while the local pool runs, and are used after it
+. tests/sweep/dask.sh
+trap dask_stop EXIT
+dask_start 2 1
 
 $SW tests/sweep/tiny.sweep --out "$OUT/pool2" --jobs 2 > "$OUT/pool2.log" 2>&1 || { cat "$OUT/pool2.log"; fail "local pool sweep"; }
 grep -q "4 runs (4 run now, 0 from earlier), 0 failed" "$OUT/pool2.log" || { cat "$OUT/pool2.log"; fail "pool2 run count"; }
@@ -65,13 +43,8 @@ PYEOF
 $SW tests/sweep/tiny.sweep --out "$OUT/pool2" --jobs 2 > "$OUT/rerun.log" 2>&1 || fail "rerun"
 grep -q "(0 run now, 4 from earlier)" "$OUT/rerun.log" || { cat "$OUT/rerun.log"; fail "rerun ran something"; }
 
-$PY - "tcp://127.0.0.1:$PORT" <<'PYEOF' || { cat "$OUT/scheduler.log"; fail "Dask cluster did not come up"; }
-import sys, distributed
-c = distributed.Client(sys.argv[1], timeout="20s")
-c.wait_for_workers(2, timeout=20)
-c.close()
-PYEOF
-$SW tests/sweep/tiny.sweep --out "$OUT/dask" --scheduler "tcp://127.0.0.1:$PORT" > "$OUT/dask.log" 2>&1 \
+dask_wait 2 || fail "Dask cluster did not come up"
+$SW tests/sweep/tiny.sweep --out "$OUT/dask" --scheduler "$DASK_URL" > "$OUT/dask.log" 2>&1 \
   || { cat "$OUT/dask.log"; fail "Dask sweep"; }
 grep -q "4 runs (4 run now" "$OUT/dask.log" || { cat "$OUT/dask.log"; fail "Dask run count"; }
 cmp "$OUT/pool2/results.csv" "$OUT/dask/results.csv" || fail "results.csv differs between the local pool and Dask"

@@ -23,21 +23,9 @@ LIB=${FW_HOST_LIB:-build/host/libfirmware.a}
 fail() { echo "tune.sh: FAIL: $*"; exit 1; }
 rm -rf "$OUT" && mkdir -p "$OUT"
 
-PORT=$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-DPORT=$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export PYTHONPATH="$(pwd)/sil/tools${PYTHONPATH:+:$PYTHONPATH}"
-export DASK_DISTRIBUTED__WORKER__DAEMON=False
-SCHED= W1= TP=
-cleanup() {
-  for p in $TP $W1 $SCHED; do kill "$p" 2>/dev/null; done
-  for i in 1 2 3 4 5 6; do
-    alive=; for p in $TP $W1 $SCHED; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ -z "$alive" ] && break; sleep 0.5
-  done
-  for p in $TP $W1 $SCHED; do kill -9 "$p" 2>/dev/null; done
-  wait 2>/dev/null
-}
-trap cleanup EXIT
+. tests/sweep/dask.sh   # dask_start, dask_wait, dask_stop
+TP=
+trap 'dask_stop $TP' EXIT
 
 # ---- bad study files first (they run nothing) -----------------------------------------
 bad() {   # bad NAME 'sed expression' 'expected message (grep -E)'
@@ -60,12 +48,7 @@ bad tuned 's/^scenario.duration_s = 4.5/controller.cpg.kx_m = 0.02/' "^$OUT/bad_
 bad section 's/^\[params\]/[parms]/' "^$OUT/bad_section.study:21: unknown section \[parms\]"
 
 # ---- Dask: a scheduler and one worker with two threads, started while the local study runs
-dask-scheduler --host 127.0.0.1 --port "$PORT" --dashboard-address "127.0.0.1:$DPORT" --no-show \
-  > "$OUT/scheduler.log" 2>&1 &
-SCHED=$!
-dask-worker "tcp://127.0.0.1:$PORT" --host 127.0.0.1 --nthreads 2 --no-nanny --no-dashboard \
-  --local-directory "$OUT/dask-w1" > "$OUT/worker1.log" 2>&1 &
-W1=$!
+dask_start 1 2
 
 # ---- the local pool --------------------------------------------------------------------
 $TUNE tests/tune/tiny.study --out "$OUT/local" --jobs 2 > "$OUT/local.log" 2>&1 || { cat "$OUT/local.log"; fail "local study"; }
@@ -111,10 +94,11 @@ $TUNE tests/tune/tiny.study --out "$OUT/local" > "$OUT/rerun.log" 2>&1 || { cat 
 grep -q "6 trials (6 finished earlier, 0 run now), [0-9]* runs (0 run now," "$OUT/rerun.log" || { cat "$OUT/rerun.log"; fail "the rerun ran something"; }
 
 # ---- the same study on the Dask cluster, from scratch ------------------------------------
-$TUNE tests/tune/tiny.study --out "$OUT/dask" --scheduler "tcp://127.0.0.1:$PORT" --no-validate > "$OUT/dask.log" 2>&1 || { cat "$OUT/dask.log"; fail "Dask study"; }
+dask_wait 1 || fail "Dask cluster did not come up"
+$TUNE tests/tune/tiny.study --out "$OUT/dask" --scheduler "$DASK_URL" --no-validate > "$OUT/dask.log" 2>&1 || { cat "$OUT/dask.log"; fail "Dask study"; }
 grep -q "6 trials (0 finished earlier, 6 run now)" "$OUT/dask.log" || { cat "$OUT/dask.log"; fail "Dask trial count"; }
 cmp -s "$OUT/local/trials.csv" "$OUT/dask/trials.csv" || { diff "$OUT/local/trials.csv" "$OUT/dask/trials.csv"; fail "Dask trials differ"; }
-for p in $W1 $SCHED; do kill "$p" 2>/dev/null; done
+dask_stop
 
 # ---- killed with a trial in flight, then resumed ------------------------------------------
 $TUNE tests/tune/tiny.study --out "$OUT/killed" --jobs 2 --no-validate > "$OUT/killed1.log" 2>&1 &
