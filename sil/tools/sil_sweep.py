@@ -469,7 +469,7 @@ class Runner:
         c = self.cached_result(job["key"]) if job["key"] else None
         if c is not None:
             self.cached += 1
-            if self.bar:
+            if self.bar is not None:
                 self.bar.update(1)
             return c
         keep = os.path.join(self.out, "run_dirs") if self.keep else None
@@ -535,13 +535,13 @@ class Runner:
                     ans = rec
                     ans["ok"] = True
             self.ran += 1
-            if self.bar:
+            if self.bar is not None:
                 self.bar.update(1)
             out.append((job, tag, ans))
         return out
 
     def close(self):
-        if self.bar:
+        if self.bar is not None:
             self.bar.close()
         if self.shared is not None:
             return

@@ -28,7 +28,8 @@ trials.csv, summary.md, result.json, pareto.png (several objectives), NAME.set (
 point as --set lines). --emit writes the recommended point as firmware/ctl_gains.h (the
 header ctl_params_default() applies; unchanged bytes are not rewritten) and the --set file
 beside the study file. Exit status: 0 done; 1 a run failed (rerun to resume), or --emit
-without a recommended point; 2 bad input (FILE:LINE), nothing run.
+without a recommended point; 2 bad input (FILE:LINE), nothing run; 130 interrupted (rerun
+to resume).
 """
 
 import argparse
@@ -584,7 +585,10 @@ class Bench:
         self.client = None
         if scheduler:
             import distributed
-            self.client = distributed.Client(scheduler, timeout="20s")
+            try:
+                self.client = distributed.Client(scheduler, timeout="20s")
+            except Exception as e:   # OSError, TimeoutError, a bad address: said in one line
+                raise TuneError("%s: cannot reach the Dask scheduler at %s: %s" % (PROG, scheduler, e))
             if not self.client.ncores():
                 raise TuneError("%s: the Dask cluster at %s has no workers" % (PROG, scheduler))
             self.pool = None
@@ -1266,6 +1270,9 @@ def main(argv=None):
         return 2
     try:
         return _run(a, study, build, defaults, out, ident, digest, bench)
+    except KeyboardInterrupt:
+        sys.stderr.write("%s: interrupted; finished trials and runs are kept (rerun to resume)\n" % PROG)
+        return 130
     finally:
         bench.close()
 
