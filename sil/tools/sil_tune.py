@@ -938,8 +938,8 @@ class Validation:
         return [] if plant == "scenario" else ["model.profile=" + plant]
 
     def run(self, gains):
-        """Runs the point (gains), the defaults and the baseline on every set; returns the
-        comparison (a dict, see summary)."""
+        """Runs the point (gains), the defaults (and on the held-out pushes the baseline) on
+        every set; returns the comparison (a dict, see summary)."""
         psets = self.ev.sets_of(gains)
         jobs = {}
         with cf.ThreadPoolExecutor(max_workers=16) as ex:
@@ -950,6 +950,8 @@ class Validation:
                                        ("baseline", bsets, "nocpg"), ("baseline_defaults", ps, "nocpg")):
                     if who == "baseline_defaults" and self.study.baseline != "trial":
                         continue
+                    if part.threshold and who.startswith("baseline"):
+                        continue   # the map's verdict is the point against the defaults
                     jobs[label, plant, who] = (part, ex.submit(self.bench.run, part.variant(sets, (ctl,)),
                                                                part.points))
             if self.study.baseline == "shared":
@@ -983,14 +985,14 @@ class Validation:
                 for i, name in enumerate(part.names):
                     t = {who: by[who][2][i, "nocpg" if who.startswith("baseline") else "cpg"]["survived_n"] or 0.0
                          for who in by}
-                    rows.append((name, t["baseline"], t["defaults"], t["point"]))
+                    rows.append((name, t["defaults"], t["point"]))
                     if t["point"] < t["defaults"]:
                         r["worse_than_defaults"].append("%s: %g < %g N" % (name, t["point"], t["defaults"]))
                     elif t["point"] > t["defaults"]:
                         r["better_than_defaults"].append("%s: %g > %g N" % (name, t["point"], t["defaults"]))
                 r["thresholds"] = rows
                 r["mean_n"] = {who: sum(x[j] for x in rows) / max(1, len(rows))
-                               for j, who in ((1, "baseline"), (2, "defaults"), (3, "point"))}
+                               for j, who in ((1, "defaults"), (2, "point"))}
             else:
                 m = {who: {i: _metrics(job, ans) for (i, c), (job, ans) in _by_point(by[who][0], []).items()}
                      for who in by}
@@ -1193,23 +1195,25 @@ def summary_md(study, digest, build, trials, complete, front, ranked, chosen, va
         L.append("Not run (%s)." % verdict)
     else:
         if val.get("excluded") is not None:
-            L.append("Held-out pushes: `%s` less the %d training pushes (%s)." % (
-                os.path.relpath(study.heldout.path, ROOT), len(val["excluded"]),
-                ", ".join(val["excluded"]) or "none in it"))
+            L.append("Held-out pushes: `%s` less the pushes it shares with the training set "
+                     "(%d: %s)." % (os.path.relpath(study.heldout.path, ROOT), len(val["excluded"]),
+                                    ", ".join(val["excluded"]) or "none"))
         if val["baseline_changed"]:
             L.append("**The gains change the runs without the CPG** on %s: `baseline = trial` "
                      "is the right setting for these gains." % ", ".join(val["baseline_changed"]))
-        L += ["", "| set | plant | pushes | defaults: worse / better / motion-worse vs without CPG | point: worse / better / motion-worse | point worse than defaults | point better than defaults |",
+        L += ["", "Per set: against the runs without the CPG, the pushes worse (a fall or touchdown the "
+              "baseline does not have), better, and worse in motion only; on the map, the mean "
+              "survived force over its directions.",
+              "", "| set | plant | points | defaults | point | point worse than defaults | point better than defaults |",
               "|---|---|---|---|---|---|---|"]
         for r in val["sets"]:
             if "counts" in r:
                 c = r["counts"]
-                cd = "%d / %d / %d" % (c["defaults"]["worse"], c["defaults"]["better"], c["defaults"]["motion_worse"])
-                cp = "%d / %d / %d" % (c["point"]["worse"], c["point"]["better"], c["point"]["motion_worse"])
+                cd, cp = ("worse %d, better %d, motion-worse %d" % (c[w]["worse"], c[w]["better"], c[w]["motion_worse"])
+                          for w in ("defaults", "point"))
             else:
                 mn = r["mean_n"]
-                cd = "mean threshold %.3g N (without CPG %.3g N)" % (mn["defaults"], mn["baseline"])
-                cp = "mean threshold %.3g N" % mn["point"]
+                cd, cp = ("mean %.3g N" % mn[w] for w in ("defaults", "point"))
             L.append("| %s (`%s`) | %s | %d | %s | %s | %s | %s |" % (
                 r["set"], os.path.basename(r["sweep"]), r["plant"], r["points"], cd, cp,
                 "; ".join(r["worse_than_defaults"]) or "none",

@@ -36,16 +36,17 @@ bad() {   # bad NAME 'sed expression' 'expected message (grep -E)'
   grep -Eq "$3" "$OUT/bad_$1.log" || { cat "$OUT/bad_$1.log"; fail "bad $1: message"; }
   [ ! -e "$OUT/bad/trials.csv" ] || fail "bad $1: a trial ran"
 }
-bad bounds 's/^cpg.kx_m = .*/cpg.kx_m = 0.04 : 0.01/' "^$OUT/bad_bounds.study:22: need LO < HI"
-bad name 's/^cpg.kx_m = .*/cpg.nosuch_m = 0.01 : 0.04/' "^$OUT/bad_name.study:22: .*no parameter cpg.nosuch_m"
-bad range 's/^cpg.kx_m = .*/cpg.kx_m = 0.01 : 0.5/' "^$OUT/bad_range.study:22: controller.cpg.kx_m = 0.5: sil-sim: .*rejected by ctl_init"
-bad default 's/^cpg.kx_m = .*/cpg.kx_m = 0.03 : 0.04/' "^$OUT/bad_default.study:22: .*the default 0.0199999996 is outside"
-bad quantity 's/^swing = .*/swing = minimize mean swung/' "^$OUT/bad_quantity.study:26: unknown quantity"
-bad over 's/^swing = .*/swing = minimize mean swing_ratio over nosuch/' "^$OUT/bad_over.study:26: no training push named nosuch"
-bad op 's/^no_worse = .*/no_worse = sum worse < 0/' "^$OUT/bad_op.study:29: expected"
-bad case 's/push.force_n = 0 10 0/push.force_n = 0 10/' "^$OUT/bad_case.study:19: .*force_n must be three numbers"
-bad tuned 's/^scenario.duration_s = 4.5/controller.cpg.kx_m = 0.02/' "^$OUT/bad_tuned.study:22: .*is tuned, but .*:14 sets it"
-bad section 's/^\[params\]/[parms]/' "^$OUT/bad_section.study:21: unknown section \[parms\]"
+L() { grep -n "^$1" tests/tune/tiny.study | head -1 | cut -d: -f1; }   # the line of a key
+bad bounds 's/^cpg.kx_m = .*/cpg.kx_m = 0.04 : 0.01/' "^$OUT/bad_bounds.study:$(L cpg.kx_m): need LO < HI"
+bad name 's/^cpg.kx_m = .*/cpg.nosuch_m = 0.01 : 0.04/' "^$OUT/bad_name.study:$(L cpg.kx_m): .*no parameter cpg.nosuch_m"
+bad range 's/^cpg.kx_m = .*/cpg.kx_m = 0.01 : 0.5/' "^$OUT/bad_range.study:$(L cpg.kx_m): controller.cpg.kx_m = 0.5: sil-sim: .*rejected by ctl_init"
+bad default 's/^cpg.kx_m = .*/cpg.kx_m = 0.03 : 0.04/' "^$OUT/bad_default.study:$(L cpg.kx_m): .*the default 0.0199999996 is outside"
+bad quantity 's/^swing = .*/swing = minimize mean swung/' "^$OUT/bad_quantity.study:$(L swing): unknown quantity"
+bad over 's/^swing = .*/swing = minimize mean swing_ratio over nosuch/' "^$OUT/bad_over.study:$(L swing): no training push named nosuch"
+bad op 's/^no_worse = .*/no_worse = sum worse < 0/' "^$OUT/bad_op.study:$(L no_worse): expected"
+bad case 's/push.force_n = 0 10 0/push.force_n = 0 10/' "^$OUT/bad_case.study:$(L dsy_10): .*force_n must be three numbers"
+bad tuned 's/^scenario.duration_s = 4.5/controller.cpg.kx_m = 0.02/' "^$OUT/bad_tuned.study:$(L cpg.kx_m): .*is tuned, but .*:$(L scenario.duration_s) sets it"
+bad section 's/^\[params\]/[parms]/' "^$OUT/bad_section.study:$(L '\[params\]'): unknown section \[parms\]"
 
 # ---- Dask: a scheduler and one worker with two threads, started while the local study runs
 dask_start 1 2
@@ -88,6 +89,10 @@ rows = [r for r in csv.DictReader(open(os.path.join(out, "local", "trials.csv"))
 assert min(float(r["swing"]) for r in rows) == got, rows
 print("tune.sh: trial %d: swing ratio %.6f from the trials table, %.6f from the runs" % (chosen, got, want))
 PYEOF
+
+grep -q '^| heldout (`tiny_heldout.sweep`) | scenario | 2 | worse 0, ' "$OUT/local/summary.md" &&
+  grep -q '^| map (`tiny.sweep`) | scenario | 1 | mean 10 N | mean 10 N |' "$OUT/local/summary.md" ||
+  { cat "$OUT/local/summary.md"; fail "the validation table (2 held-out pushes, the map's direction)"; }
 
 # a finished study runs nothing again
 $TUNE tests/tune/tiny.study --out "$OUT/local" > "$OUT/rerun.log" 2>&1 || { cat "$OUT/rerun.log"; fail "rerun"; }
