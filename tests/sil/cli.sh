@@ -36,6 +36,16 @@ expect "[noise] seed is given but the noise is off" \
 expect "seed must be a decimal unsigned integer" \
   sh sil/sil-run tests/sil/smoke.ini --set noise.enabled=on --set noise.seed=0x10 --out "$out/x"
 expect "--out given twice" sh sil/sil-run tests/sil/smoke.ini --out "$out/x" --out "$out/x2"
+# --set-file (the gains sil-tune writes, docs/tune.md): a bad line names FILE:LINE; its items
+# are --set items (a bad value is the --set's message)
+printf '# gains\ncontroller.cpg.kx_m=0.03\nthis is not a set\n' > "$out/bad.set"
+expect "$out/bad.set:3: expected section.key=value, got 'this is not a set'" \
+  sh sil/sil-run tests/sil/smoke.ini --set-file "$out/bad.set" --out "$out/x"
+printf 'controller.est.nope=1\n' > "$out/bad2.set"
+expect "--set controller.est.nope=1: [controller] unknown controller parameter 'est.nope'" \
+  sh sil/sil-run tests/sil/smoke.ini --set-file "$out/bad2.set" --out "$out/x"
+expect "no/such.set: cannot read" sh sil/sil-run tests/sil/smoke.ini --set-file no/such.set --out "$out/x"
+expect "usage: sil-ctl" "${SIL_BIN_DIR:-build/sil}/sil-ctl" --params --quiet
 # outside a private namespace (when this machine has a real interface) both nodes refuse
 # to open LCM multicast at all
 if tail -n +3 /proc/net/dev | grep -qv '^ *lo:'; then
