@@ -2,8 +2,8 @@
 """sil-sweep: push-recovery maps and robustness sweeps over many SIL runs (docs/sil.md "Sweeps").
 
 usage: sil/tools/sil_sweep.py SWEEP.sweep [--out DIR] [--jobs N | --scheduler tcp://HOST:PORT
-                              [--connect-timeout S]] [--set SECTION.KEY=VALUE ...] [--keep-runs]
-                              [--retries N] [--fail-on-worse] [--no-progress]
+                              [--connect-timeout S]] [--set SECTION.KEY=VALUE ...] [--set-file FILE]
+                              [--keep-runs] [--retries N] [--fail-on-worse] [--no-progress]
 
 A sweep file (INI, `;` or `#` comments) names a base scenario and axes over any `section.key`
 that `sil-run --set` accepts; every point runs with and without the CPG unless
@@ -37,6 +37,7 @@ import re
 import signal
 import subprocess
 import sys
+import threading
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -122,8 +123,11 @@ def _no_repeats(vals, key, where):
 
 
 class Sweep:
-    def __init__(self, path):
+    def __init__(self, path, extra=()):
+        """extra: names of further sections the file may hold, left to the caller (a study
+        file of sil-tune is a sweep file with its own sections: sil/tools/sil_tune.py)."""
         self.path = path
+        self.extra = tuple(extra)
         self.name = os.path.splitext(os.path.basename(path))[0]
         self.scenario = None
         self.controllers = CONTROLLERS["both"]
@@ -170,15 +174,17 @@ class Sweep:
             m = re.fullmatch(r"\[([a-z_]+)\]", line)
             if m:
                 section = m.group(1)
-                if section not in ("sweep", "set", "axes", "threshold", "cases"):
-                    raise SweepError("%s: unknown section [%s] (known: [sweep], [set], [axes], "
-                                     "[cases], [threshold])" % (w, section))
+                if section not in ("sweep", "set", "axes", "threshold", "cases") + self.extra:
+                    raise SweepError("%s: unknown section [%s] (known: %s)" % (w, section, ", ".join(
+                        "[%s]" % x for x in ("sweep", "set", "axes", "cases", "threshold") + self.extra)))
                 if section in sections:
                     raise SweepError("%s: duplicate section [%s] (first at line %d)" % (
                         w, section, sections[section]))
                 sections[section] = ln
                 if section == "threshold":
                     thr["line"] = ln
+                continue
+            if section in self.extra:
                 continue
             if section is None:
                 raise SweepError("%s: key outside a section" % w)
@@ -445,8 +451,12 @@ class Runner:
     """Submits jobs to a local thread pool or a Dask cluster; answers from the cache first."""
 
     def __init__(self, out, jobs, client, keep_runs, build, progress_total, progress, retries=1,
-                 inproc=True):
+                 inproc=True, shared=None):
+        """client: a Dask client (connect()) or None for a local pool of jobs threads; shared:
+        (executor, Dask client or None) that several runners submit to (sil-tune's trials run
+        side by side); close() leaves them open."""
         self.inproc = inproc
+        self.shared = shared
         self.out, self.keep, self.build, self.retries = out, keep_runs, build, retries
         self.tries = {}
         self.cache_dir = os.path.join(out, "runs")
@@ -455,7 +465,12 @@ class Runner:
         self.dask = None
         self.stopping = False
         self.interrupted = 0     # runs stopped by an interrupt (not results, not cached)
-        if client is not None:
+        if shared is not None:
+            self.pool, self.client = shared
+            if self.client is not None:
+                import distributed
+                self.dask = distributed
+        elif client is not None:
             import distributed
             self.dask = distributed
             self.client = client
@@ -490,7 +505,7 @@ class Runner:
         c = self.cached_result(job["key"]) if job["key"] else None
         if c is not None:
             self.cached += 1
-            if self.bar:
+            if self.bar is not None:
                 self.bar.update(1)
             return c
         keep = os.path.join(self.out, "run_dirs") if self.keep else None
@@ -533,9 +548,9 @@ class Runner:
                 if ans.get("build") == self.build:
                     job["key"], job["resolved"] = ans["key"], ans["resolved"]
                     p = os.path.join(self.index_dir, job["prekey"])
-                    with open(p + ".tmp", "w") as f:
+                    with open(_tmp(p), "w") as f:
                         f.write(ans["key"] + "\n")
-                    os.replace(p + ".tmp", p)
+                    os.replace(_tmp(p), p)
                 elif ans["ok"]:
                     ans = dict(ans, ok=False, error="the worker's build %s is not this one %s"
                                % (ans["build"], self.build))
@@ -556,13 +571,13 @@ class Runner:
                     rec = {"key": job["key"], "build": self.build, "scenario": job["resolved"],
                            "metrics": ans["metrics"]}
                     p = os.path.join(self.cache_dir, job["key"] + ".json")
-                    with open(p + ".tmp", "w") as f:
+                    with open(_tmp(p), "w") as f:
                         json.dump(rec, f, sort_keys=True)
-                    os.replace(p + ".tmp", p)
+                    os.replace(_tmp(p), p)
                     ans = rec
                     ans["ok"] = True
             self.ran += 1
-            if self.bar:
+            if self.bar is not None:
                 self.bar.update(1)
             out.append((job, tag, ans))
         return out
@@ -588,24 +603,33 @@ class Runner:
         self.pending.clear()
 
     def close(self):
-        if self.bar:
+        if self.bar is not None:
             self.bar.close()
+        if self.shared is not None:
+            return
         if self.dask:
             self.client.close()
         else:
             self.pool.shutdown()
 
 
+def _tmp(path):
+    """A temporary name of path's own to this process and thread (runners of sil-tune's
+    trials may write the same run's record at once; the bytes are the same)."""
+    return "%s.%d-%d.tmp" % (path, os.getpid(), threading.get_ident())
+
+
 def result_ok(ans):
     return ans.get("ok", True) and ans.get("metrics") is not None
 
 
-def run_grid(sweep, res, runner, points):
-    """Every point with every controller. Returns rows [(point index, ctl, job, answer)]."""
+def run_grid(sweep, res, runner, points, check=True):
+    """Every point with every controller. Returns rows [(point index, ctl, job, answer)].
+    check=False: a run not resolved before is resolved by its worker (as a bisection run)."""
     rows, failed = [], []
     for i, pt in enumerate(points):
         for c in sweep.controllers:
-            job = res.resolve(pt, c)
+            job = res.resolve(pt, c, check=check)
             ans = runner.submit(job, (i, c))
             if ans is not None:
                 rows.append((i, c, job, ans))
@@ -1046,26 +1070,33 @@ def worse_points(sweep, points, trows, thr):
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_WORSE, EXIT_INTERRUPTED = 0, 1, 2, 4, 130
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
-    ap.add_argument("sweep")
+def add_pool_args(ap):
+    """The options sil-sweep and sil-tune share: the output folder, where the runs go, retries."""
     ap.add_argument("--out")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                     help="local runs at a time (default: every core)")
     ap.add_argument("--scheduler", help="tcp://HOST:PORT of a Dask distributed scheduler")
     ap.add_argument("--connect-timeout", type=float, default=5.0, metavar="S",
                     help="give up on the --scheduler after S seconds (default 5): exit 2")
-    ap.add_argument("--keep-runs", action="store_true", help="keep every run folder in DIR/run_dirs/")
     ap.add_argument("--retries", type=int, default=1,
                     help="run a failed run (bench failure, not a fall) again up to N times (default 1)")
+    ap.add_argument("--no-progress", action="store_true")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    ap.add_argument("sweep")
+    add_pool_args(ap)
+    ap.add_argument("--keep-runs", action="store_true", help="keep every run folder in DIR/run_dirs/")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="one more [set] key for every run (e.g. model.profile=motor)")
+    ap.add_argument("--set-file", action="append", default=[], metavar="FILE",
+                    help="one --set a line (a file sil-tune writes: the gains it chose)")
     ap.add_argument("--transport", choices=("inproc", "udpm"), default="inproc",
                     help="each run in one process over memq:// (default; the same results, "
                          "docs/sil.md) or as two processes over udpm in its own network namespace")
     ap.add_argument("--fail-on-worse", action="store_true",
                     help="exit 4 when the CPG does worse than the baseline at some point")
-    ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     if a.jobs < 1:
         ap.error("--jobs must be >= 1")
@@ -1079,6 +1110,15 @@ def main(argv=None):
     try:
         try:
             sweep = Sweep(a.sweep)
+            for sf in a.set_file:
+                sys.path.insert(0, os.path.join(ROOT, "sil"))
+                import sil_run   # sil/sil_run.py: the set file's reader, as sil-run --set-file reads it
+                try:
+                    items = sil_run.read_set_file(sf)
+                except ValueError as e:
+                    raise SweepError(str(e))
+                for st in items:
+                    sweep.add_set(st)
             for st in a.set:
                 sweep.add_set(st)
             out = a.out or os.path.join(ROOT, "build", "sweep", sweep.name)
