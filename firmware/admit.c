@@ -1,4 +1,4 @@
-/* Push admission (R10, R11, R13, R15) and the capturability guard (R14); see admit.h and
+/* Push admission (R11, R13, R15) and the capturability guard (R14); see admit.h and
  * docs/controller.md §8. */
 #include "admit.h"
 
@@ -6,7 +6,6 @@
 
 void admit_params_default(admit_params_t *p)
 {
-    p->tilt_max_rad = 0.5f;
     p->swing_max_n = 5.0f;
     p->swing_quiet_s = 1.0f;
     p->guard_margin_m = 0.03f;
@@ -16,8 +15,7 @@ void admit_params_default(admit_params_t *p)
 
 bool admit_params_valid(const admit_params_t *p)
 {
-    return p->tilt_max_rad > 0.0f && isfinite(p->tilt_max_rad) &&
-           p->swing_max_n > 0.0f && isfinite(p->swing_max_n) &&
+    return p->swing_max_n > 0.0f && isfinite(p->swing_max_n) &&
            isfinite(p->swing_quiet_s) && p->swing_quiet_s >= 0.0f &&
            p->swing_quiet_s <= 10.0f &&
            isfinite(p->guard_margin_m) && p->guard_margin_m >= 0.0f &&
@@ -53,19 +51,6 @@ bool admit_swing_loaded(const admit_params_t *p, const ctl_sensors_t *in, uint8_
     return swing > p->swing_max_n;
 }
 
-/* R10: the torso is not falling. */
-static bool tilt_admissible(const admit_params_t *p, const ctl_sensors_t *in)
-{
-    return !(fabsf(in->torso_angle_rad[0]) > p->tilt_max_rad ||
-             fabsf(in->torso_angle_rad[1]) > p->tilt_max_rad);
-}
-
-bool admit_pulse_admissible(const admit_params_t *p, const ctl_sensors_t *in,
-                            uint8_t support)
-{
-    return tilt_admissible(p, in) && !admit_swing_loaded(p, in, support);
-}
-
 bool admit_step(const admit_params_t *p, admit_state_t *s, const ctl_sensors_t *in,
                 uint8_t support, bool seq_admit, const est_out_t *eo, float rest_dz_m,
                 mod_state_t *mod)
@@ -94,7 +79,7 @@ bool admit_step(const admit_params_t *p, admit_state_t *s, const ctl_sensors_t *
     }
     /* R11: after a touchdown the robot rocks back onto the support foot by itself; that
      * motion is not a push, so pulses wait swing_quiet_s after the foot lifts */
-    return seq_admit && tilt_admissible(p, in) && !swing_loaded &&
+    return seq_admit && !swing_loaded &&
            s->swing_quiet_ticks >= s->swing_quiet_need;
 }
 

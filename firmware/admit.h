@@ -7,8 +7,9 @@
  *                R15 a running pulse's latched feed ends once ZMP - PoG is back within the
  *                    rest dead zone (the push is gone);
  *                returns whether a new pulse may start: the sequencer admits it and
- *                R10 the torso is not falling (|IMU roll|, |pitch| <= tilt_max_rad) and
  *                R11 the lifted foot carries no load, nor did for swing_quiet_s.
+ *                (R10, no pulse while the torso tilts past 0.5 rad, was removed on
+ *                2026-12-21: it changed no outcome on any plant, docs/balance.md §5.) 
  *   admit_guard  after the modulator: R14, in double support the pelvis shift does not grow
  *                toward a support edge closer than guard_margin_m to the capture point.
  * Params const, state the caller's; no heap, no globals. */
@@ -23,8 +24,6 @@
 #include "modulator.h"
 
 typedef struct {
-    float tilt_max_rad;   /* R10: no new pulse while |IMU roll| or |pitch| exceeds this
-                             (falling / fallen: eq. 13 means nothing), 0.5 rad        */
     float swing_max_n;    /* R11: in single support no new pulse while the lifted
                              foot's FSRs carry more than this (touchdown), 5 N ...    */
     float swing_quiet_s;  /* ... nor for this long after it last did (the robot rocks
@@ -50,7 +49,7 @@ void admit_params_default(admit_params_t *p);
 bool admit_params_valid(const admit_params_t *p);
 void admit_init(const admit_params_t *p, float dt_s, admit_state_t *s);
 
-/* R13, R15, and whether a new pulse may start (R10, R11, seq_admit from the sequencer).
+/* R13, R15, and whether a new pulse may start (R11, seq_admit from the sequencer).
  * rest_dz_m = the rest dead zone's half-width (est dz_r_m * dz_min_ratio). */
 bool admit_step(const admit_params_t *p, admit_state_t *s, const ctl_sensors_t *in,
                 uint8_t support, bool seq_admit, const est_out_t *eo, float rest_dz_m,
@@ -74,10 +73,5 @@ float admit_guard_gain(const admit_params_t *p, const est_out_t *eo, uint8_t sup
 /* In single support (support = CTL_MODE_LEFT/RIGHT_SUPPORT): the lifted foot's FSRs sum
  * to more than swing_max_n (a touchdown). False in double support. */
 bool admit_swing_loaded(const admit_params_t *p, const ctl_sensors_t *in, uint8_t support);
-
-/* R10/R11 on this frame alone: false while |IMU roll| or |pitch| > tilt_max_rad, and in
- * single support while the lifted foot is loaded (admit_swing_loaded). */
-bool admit_pulse_admissible(const admit_params_t *p, const ctl_sensors_t *in,
-                            uint8_t support);
 
 #endif /* FIRMWARE_ADMIT_H */

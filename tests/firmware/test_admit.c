@@ -54,7 +54,6 @@ static void test_defaults_valid(void **state)
     (void)state;
     admit_params_default(&p);
     assert_true(admit_params_valid(&p));
-    assert_float_equal(p.tilt_max_rad, 0.5, 0.0);
     assert_float_equal(p.swing_max_n, 5.0, 0.0);
     assert_float_equal(p.swing_quiet_s, 1.0, 0.0);
     assert_float_equal(p.guard_margin_m, 0.03, 1e-7);
@@ -64,9 +63,6 @@ static void test_defaults_valid(void **state)
     assert_int_equal(s.swing_quiet_ticks, UINT32_MAX); /* no touchdown seen: no hold-off */
     assert_float_equal(s.guard_gain[0], 1.0, 0.0);
     assert_float_equal(s.y_applied[1], 0.0, 0.0);
-    p.tilt_max_rad = 0.0f;
-    assert_false(admit_params_valid(&p));
-    admit_params_default(&p);
     p.swing_max_n = NAN;
     assert_false(admit_params_valid(&p));
     admit_params_default(&p);
@@ -112,11 +108,12 @@ static void test_touchdown_abort_and_hold_off(void **state)
                                 &m));
     }
     assert_true(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, true, &eo, 0.008f, &m));
-    /* the sequencer's veto and the tilt (R10) still apply */
+    /* the sequencer's veto still applies; a tilt does not (R10 removed) */
     assert_false(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, false, &eo, 0.008f,
                             &m));
     in.torso_angle_rad[0] = 0.6f;
-    assert_false(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, true, &eo, 0.008f, &m));
+    assert_true(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, true, &eo, 0.008f, &m));
+    in.torso_angle_rad[0] = 0.0f;
     /* double support: both feet loaded is the stance, not a touchdown */
     in.torso_angle_rad[0] = 0.0f;
     frame_both_loaded(&in);
@@ -224,8 +221,14 @@ static void test_guard_gain(void **state)
     }
 }
 
-/* R10, R11: no new pulse while falling (IMU tilt) or, in single support, while the
- * lifted foot carries load; double support ignores the swing-foot rule. */
+/* On this frame alone a new pulse may start unless the lifted foot is loaded (R11). */
+static bool admit_pulse_ok(const admit_params_t *p, const ctl_sensors_t *in, uint8_t support)
+{
+    return !admit_swing_loaded(p, in, support);
+}
+
+/* R11: in single support no new pulse while the lifted foot carries load; double support
+ * ignores the swing-foot rule. */
 static void test_pulse_admissible(void **state)
 {
     ctl_params_t p;
@@ -237,38 +240,32 @@ static void test_pulse_admissible(void **state)
     for (i = 0; i < NAO_FSR_COUNT; i++) {
         in.fsr_n[i] = 6.5f;
     }
-    assert_true(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_DOUBLE));
-    in.torso_angle_rad[1] = 0.49f;
-    assert_true(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_DOUBLE));
-    in.torso_angle_rad[1] = 0.51f; /* pitched past 0.5 rad: falling */
-    assert_false(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_DOUBLE));
+    assert_false(admit_swing_loaded(&p.admit, &in, (uint8_t)CTL_MODE_DOUBLE));
+    /* a tilt no longer refuses a pulse (R10 removed: docs/balance.md §5) */
+    in.torso_angle_rad[1] = 0.51f;
+    assert_false(admit_swing_loaded(&p.admit, &in, (uint8_t)CTL_MODE_DOUBLE));
     in.torso_angle_rad[1] = 0.0f;
-    in.torso_angle_rad[0] = -0.51f;
-    assert_false(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_DOUBLE));
-    in.torso_angle_rad[0] = 0.0f;
     /* both feet loaded 26 N each: a touchdown in either single-support mode */
-    assert_false(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT));
-    assert_false(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_RIGHT_SUPPORT));
+    assert_false(admit_pulse_ok(&p.admit, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT));
+    assert_false(admit_pulse_ok(&p.admit, &in, (uint8_t)CTL_MODE_RIGHT_SUPPORT));
     /* right foot (FSRs 4-7) lifted: left support admits, right support does not */
     for (i = 4; i < 8; i++) {
         in.fsr_n[i] = 1.2f; /* 4.8 N < 5 N: a brushing toe is not a touchdown */
     }
-    assert_true(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT));
-    assert_false(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_RIGHT_SUPPORT));
+    assert_true(admit_pulse_ok(&p.admit, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT));
+    assert_false(admit_pulse_ok(&p.admit, &in, (uint8_t)CTL_MODE_RIGHT_SUPPORT));
     for (i = 0; i < 4; i++) {
         in.fsr_n[i] = 0.0f;
     }
     for (i = 4; i < 8; i++) {
         in.fsr_n[i] = 13.0f;
     }
-    assert_true(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_RIGHT_SUPPORT));
-    assert_false(admit_pulse_admissible(&p.admit, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT));
+    assert_true(admit_pulse_ok(&p.admit, &in, (uint8_t)CTL_MODE_RIGHT_SUPPORT));
+    assert_false(admit_pulse_ok(&p.admit, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT));
     /* the limits are parameters, validated */
     {
         ctl_state_t s;
-        assert_int_equal(ctl_params_set(&p, "ctl.admit_tilt_max_rad", 0.0f), 0);
-        assert_int_equal(ctl_init(&p, &s), CTL_ERR_PARAMS);
-        ctl_params_default(&p);
+        assert_int_not_equal(ctl_params_set(&p, "ctl.admit_tilt_max_rad", 0.5f), 0); /* gone */
         assert_int_equal(ctl_params_set(&p, "ctl.admit_swing_max_n", -1.0f), 0);
         assert_int_equal(ctl_init(&p, &s), CTL_ERR_PARAMS);
     }
