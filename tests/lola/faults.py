@@ -90,10 +90,15 @@ check(all(r["leg_stiffness"] == 0.0 for r in rows[150:] if r["answered"]) and re
       and "no packet from LoLA" in err, "late@150 by 1 s (> 0.5): limp, latched, exit 3")
 
 rows, rep, _ = run("stop", 300, "--fault", "stop@150")
-down = [r["leg_stiffness"] for r in rows[150:150 + ramp]]
-check(all(held(rows[k]) for k in range(150, 150 + ramp)) and
+# SIGTERM is sent with packet 150; whether the program sees it before answering that packet
+# or the next one is up to the scheduler (an idle host: the next), so the ramp starts at 150
+# or 151, and runs exactly ramp answers from there
+k0 = next((k for k in range(150, len(rows)) if held(rows[k])), len(rows))
+down = [r["leg_stiffness"] for r in rows[k0:k0 + ramp]]
+check(k0 <= 151 and len(down) == ramp and all(held(rows[k]) for k in range(k0, k0 + ramp)) and
       all(abs(down[i] - (1 - (i + 1) / ramp)) < 1e-5 for i in range(ramp)) and rep["program_exit"] == 0,
-      "stop@150 (SIGTERM): positions held, stiffness 1 -> 0 over %d answers, exit 0" % ramp)
+      "stop@150 (SIGTERM): positions held, stiffness 1 -> 0 over %d answers from packet %d, exit 0"
+      % (ramp, k0))
 
 rows, rep, _ = run("dry", 60, "--program-arg", "--dry-run", "--answer-timeout-s", "0.01")
 check(all(r["answered"] == 0 and r["status"] >= 0 for r in rows) and rep["program_exit"] == 0,

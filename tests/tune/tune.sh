@@ -79,7 +79,8 @@ for name in ("dsy_10", "paper_ds"):
     b = metrics.compute_dir(os.path.join(out, "ref", name + "_off"))
     ratios.append(c["backward_swing_mag_rad"] / max(b["backward_swing_mag_rad"], 0.005))
     gains = json.load(open(os.path.join(out, "ref", name + "_on", "run.json")))["scenario"]["controller"]
-    assert set(gains) == {"cpg.kx_m", "est.feed_limit_n"}, gains
+    # the set file's two gains, over the scenario's own [controller] keys (the reference stance)
+    assert set(gains) == {"cpg.kx_m", "est.feed_limit_n", "seq.sole_x_m", "seq.linear_ramps"}, gains
 want = sum(ratios) / len(ratios)
 row = [r for r in csv.DictReader(open(os.path.join(out, "local", "trials.csv"))) if int(r["trial"]) == chosen][0]
 got = float(row["swing"])
