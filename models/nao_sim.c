@@ -722,11 +722,15 @@ void nao_sim_forward(nao_sim_t *s)
  * solved, Euler integrates, and the new state is forwarded (its contacts, forces, sensors). */
 static void ref_step(nao_sim_t *s)
 {
+    /* accounted as one step in MuJoCo's own step timer, as mj_step accounts itself */
+    mjtNum t0 = mjcb_time ? mjcb_time() : 0.0;
     mj_fwdAcceleration(s->m, s->d);
     ref_motor_rows(s);
     mj_fwdConstraint(s->m, s->d);
     mj_Euler(s->m, s->d);
     nao_sim_forward(s);
+    if (mjcb_time) s->d->timer[mjTIMER_STEP].duration += mjcb_time() - t0;
+    s->d->timer[mjTIMER_STEP].number++;
 }
 
 void nao_sim_pid_update(nao_sim_t *s)
