@@ -1,4 +1,4 @@
-/* Push admission (R11, R13, R15) and the capturability guard (R14); see admit.h and
+/* Push admission (R13, R15) and the capturability guard (R14); see admit.h and
  * docs/controller.md §8. */
 #include "admit.h"
 
@@ -7,7 +7,6 @@
 void admit_params_default(admit_params_t *p)
 {
     p->swing_max_n = 5.0f;
-    p->swing_quiet_s = 1.0f;
     p->guard_margin_m = 0.03f;
     p->feed_until_gone = true;
     p->guard_capture = true;
@@ -16,8 +15,6 @@ void admit_params_default(admit_params_t *p)
 bool admit_params_valid(const admit_params_t *p)
 {
     return p->swing_max_n > 0.0f && isfinite(p->swing_max_n) &&
-           isfinite(p->swing_quiet_s) && p->swing_quiet_s >= 0.0f &&
-           p->swing_quiet_s <= 10.0f &&
            isfinite(p->guard_margin_m) && p->guard_margin_m >= 0.0f &&
            p->guard_margin_m <= 0.2f;
 }
@@ -25,8 +22,8 @@ bool admit_params_valid(const admit_params_t *p)
 void admit_init(const admit_params_t *p, float dt_s, admit_state_t *s)
 {
     int a;
-    s->swing_quiet_ticks = UINT32_MAX;
-    s->swing_quiet_need = (uint32_t)(p->swing_quiet_s / dt_s + 0.5f);
+    (void)p;
+    (void)dt_s;
     for (a = 0; a < CTL_AXES; a++) {
         s->y_applied[a] = 0.0f;
         s->guard_gain[a] = 1.0f;
@@ -57,13 +54,12 @@ bool admit_step(const admit_params_t *p, admit_state_t *s, const ctl_sensors_t *
 {
     const bool swing_loaded = admit_swing_loaded(p, in, support);
     int a;
+    (void)s; /* the admission needs no state of its own since R11 went; R14's is admit_guard's */
     if (swing_loaded) {
         /* R13: the lifted foot landed: the single-support posture the pulse modulates is
-         * gone (both feet carry load), so a running pulse returns to neutral now */
+         * gone (both feet carry load), so a running pulse returns to neutral now, and
+         * none starts while it stays down */
         mod_abort(mod);
-        s->swing_quiet_ticks = 0u;
-    } else if (s->swing_quiet_ticks < UINT32_MAX) {
-        s->swing_quiet_ticks++;
     }
     for (a = 0; a < CTL_AXES; a++) {
         /* R15: the pulse answers the push while it acts: once ZMP - PoG is back within the
@@ -77,10 +73,7 @@ bool admit_step(const admit_params_t *p, admit_state_t *s, const ctl_sensors_t *
             }
         }
     }
-    /* R11: after a touchdown the robot rocks back onto the support foot by itself; that
-     * motion is not a push, so pulses wait swing_quiet_s after the foot lifts */
-    return seq_admit && !swing_loaded &&
-           s->swing_quiet_ticks >= s->swing_quiet_need;
+    return seq_admit && !swing_loaded;
 }
 
 /* R14 (docs/balance.md §3.7): in double support the pelvis shift of eq. 11 may move with a

@@ -6,10 +6,11 @@
  *                R13 a touchdown of the lifted foot (single support) aborts a running pulse;
  *                R15 a running pulse's latched feed ends once ZMP - PoG is back within the
  *                    rest dead zone (the push is gone);
- *                returns whether a new pulse may start: the sequencer admits it and
- *                R11 the lifted foot carries no load, nor did for swing_quiet_s.
- *                (R10, no pulse while the torso tilts past 0.5 rad, was removed on
- *                2026-12-21: it changed no outcome on any plant, docs/balance.md §5.) 
+ *                returns whether a new pulse may start: the sequencer admits it and the
+ *                lifted foot carries no load (R13).
+ *                (R10, no pulse while the torso tilts past 0.5 rad, and R11, no pulse for
+ *                1 s after a touchdown, were removed on 2026-12-21: they changed no
+ *                outcome on any plant, docs/balance.md §5.) 
  *   admit_guard  after the modulator: R14, in double support the pelvis shift does not grow
  *                toward a support edge closer than guard_margin_m to the capture point.
  * Params const, state the caller's; no heap, no globals. */
@@ -24,10 +25,8 @@
 #include "modulator.h"
 
 typedef struct {
-    float swing_max_n;    /* R11: in single support no new pulse while the lifted
-                             foot's FSRs carry more than this (touchdown), 5 N ...    */
-    float swing_quiet_s;  /* ... nor for this long after it last did (the robot rocks
-                             back onto its support foot by itself), 1.0 s, <= 10 s    */
+    float swing_max_n;    /* R13: in single support the lifted foot's FSRs carrying more
+                             than this is a touchdown, 5 N                            */
     float guard_margin_m; /* R14: in double support the pelvis shift does not grow
                              toward a support edge closer than this to the capture
                              point (0 = off), 0.03 m, <= 0.2 m                        */
@@ -38,9 +37,6 @@ typedef struct {
 } admit_params_t;
 
 typedef struct {
-    uint32_t swing_quiet_ticks;  /* R11: ticks since the lifted foot last carried load
-                                    (saturates at UINT32_MAX)                        */
-    uint32_t swing_quiet_need;   /* R11: swing_quiet_s in ticks                       */
     float y_applied[CTL_AXES];   /* R14: output applied on the last tick              */
     float guard_gain[CTL_AXES];  /* R14: gain of the running pulse (1 at rest)        */
 } admit_state_t;
@@ -49,7 +45,7 @@ void admit_params_default(admit_params_t *p);
 bool admit_params_valid(const admit_params_t *p);
 void admit_init(const admit_params_t *p, float dt_s, admit_state_t *s);
 
-/* R13, R15, and whether a new pulse may start (R11, seq_admit from the sequencer).
+/* R13, R15, and whether a new pulse may start (R13, seq_admit from the sequencer).
  * rest_dz_m = the rest dead zone's half-width (est dz_r_m * dz_min_ratio). */
 bool admit_step(const admit_params_t *p, admit_state_t *s, const ctl_sensors_t *in,
                 uint8_t support, bool seq_admit, const est_out_t *eo, float rest_dz_m,

@@ -104,7 +104,6 @@ static const ctl_param_entry_t ctl_param_table[] = {
     PF("est.detect_s", est.detect_s),
     PB("est.pog_commanded", pog_commanded),
     PF("ctl.admit_swing_max_n", admit.swing_max_n),
-    PF("ctl.admit_swing_quiet_s", admit.swing_quiet_s),
     PF("ctl.guard_margin_m", admit.guard_margin_m),
     PB("ctl.guard_capture", admit.guard_capture),
     PB("ctl.feed_until_gone", admit.feed_until_gone),
@@ -581,7 +580,7 @@ ctl_status_t ctl_step(const ctl_params_t *p, ctl_state_t *s, const ctl_sensors_t
     est_step(&p->est, &p->kin, &s->est, in, p->pog_commanded ? s->hold_rad : in->joint_rad,
              &eo);
     seq_step(&p->seq, &p->kin, &s->seq, request, mod_at_rest(&s->mod), &so);
-    /* admit (R13, R15; R11 for a new pulse) */
+    /* admit (R13, R15; R13 for a new pulse) */
     may_start = admit_step(&p->admit, &s->admit, in, so.support, so.admit, &eo,
                            p->est.dz_r_m * p->est.dz_min_ratio, &s->mod);
     /* modulate */

@@ -4,7 +4,7 @@
  *   check frame  sequence number, NaN/Inf, physical ranges, mode request (ctl.c)
  *   estimate     ZMP, PoG, dead zone, contact force, detection (estimator.h)
  *   sequence     nominal sole targets, support, whether a pulse may start (sequencer.h)
- *   admit        R13 touchdown abort, R15 feed end, R11 may a pulse start (admit.h)
+ *   admit        R13 touchdown abort, R15 feed end, may a pulse start (admit.h)
  *   modulate     pulse state machine, one CPG per axis; output forced to 0 when
  *                cpg_enabled is false: the paper's "without CPG" baseline (modulator.h)
  *   guard        R14 capturability guard of the double-support output (admit.h)
@@ -49,7 +49,7 @@ typedef struct {
     bool pog_commanded;     /* false: PoG from the measured joints (default);
                                true: from the previous tick's command                */
     bool cpg_enabled;       /* false: CPG output forced to 0 ("without CPG")         */
-    admit_params_t admit;   /* R11, R13, R15 push admission, R14 guard (admit.h)     */
+    admit_params_t admit;   /* R13, R15 push admission, R14 guard (admit.h)          */
     cpg_params_t cpg;       /* CPG_PARAMS_DESIGNED (cpg_params.h)                    */
     kin_params_t kin;       /* kin_params_default()                                  */
     float stance_rad[NAO_JOINT_COUNT]; /* head/arm targets (leg entries unused)      */
@@ -66,7 +66,7 @@ typedef struct {
     float hold_rad[NAO_JOINT_COUNT];    /* last command (the held posture)            */
     ctl_telemetry_t tel;                /* last telemetry                             */
     uint32_t ticks;                     /* good ticks run                             */
-    admit_state_t admit;                /* R11 hold-off, R14 guard (admit.h)          */
+    admit_state_t admit;                /* R14 guard (admit.h)                        */
 } ctl_state_t;
 
 /* The paper's values (docs/sources.md §9.4) and the design rules' defaults (docs/controller.md). */

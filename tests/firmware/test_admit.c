@@ -55,18 +55,12 @@ static void test_defaults_valid(void **state)
     admit_params_default(&p);
     assert_true(admit_params_valid(&p));
     assert_float_equal(p.swing_max_n, 5.0, 0.0);
-    assert_float_equal(p.swing_quiet_s, 1.0, 0.0);
     assert_float_equal(p.guard_margin_m, 0.03, 1e-7);
     assert_true(p.feed_until_gone && p.guard_capture);
     admit_init(&p, 0.01f, &s);
-    assert_int_equal(s.swing_quiet_need, 100); /* 1 s at 10 ms */
-    assert_int_equal(s.swing_quiet_ticks, UINT32_MAX); /* no touchdown seen: no hold-off */
     assert_float_equal(s.guard_gain[0], 1.0, 0.0);
     assert_float_equal(s.y_applied[1], 0.0, 0.0);
     p.swing_max_n = NAN;
-    assert_false(admit_params_valid(&p));
-    admit_params_default(&p);
-    p.swing_quiet_s = 10.5f;
     assert_false(admit_params_valid(&p));
     admit_params_default(&p);
     p.guard_margin_m = 0.21f;
@@ -75,8 +69,8 @@ static void test_defaults_valid(void **state)
     assert_true(admit_params_valid(&p));
 }
 
-/* R13: a touchdown aborts the running pulse at once (RETURN); R11: no new pulse for
- * swing_quiet_s after the lifted foot last carried load, then one is admitted. */
+/* R13: a touchdown aborts the running pulse at once (RETURN) and no pulse starts while the
+ * lifted foot is down; lifted again, one may start at once (R11's 1 s hold-off is gone). */
 static void test_touchdown_abort_and_hold_off(void **state)
 {
     admit_params_t p;
@@ -100,13 +94,12 @@ static void test_touchdown_abort_and_hold_off(void **state)
     assert_false(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, true, &eo, 0.008f, &m));
     assert_int_equal(m.phase[0], MOD_RETURN);
     assert_int_equal(m.phase[1], MOD_RETURN);
-    assert_int_equal(s.swing_quiet_ticks, 0);
-    /* lifted again: 99 ticks of hold-off refused, the 100th (1 s) admitted */
-    in.fsr_n[4] = 0.0f;
-    for (k = 1; k < 100; k++) {
+    for (k = 1; k < 100; k++) { /* still down: none starts */
         assert_false(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, true, &eo, 0.008f,
                                 &m));
     }
+    /* lifted again: admitted at once */
+    in.fsr_n[4] = 0.0f;
     assert_true(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, true, &eo, 0.008f, &m));
     /* the sequencer's veto still applies; a tilt does not (R10 removed) */
     assert_false(admit_step(&p, &s, &in, (uint8_t)CTL_MODE_LEFT_SUPPORT, false, &eo, 0.008f,

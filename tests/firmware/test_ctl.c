@@ -341,8 +341,9 @@ static void test_bad_frames_hold(void **state)
     }
 }
 
-/* In single support: R13 a touchdown ends the running pulse (return to neutral); R11 no
- * new pulse while the lifted foot is loaded nor for admit_swing_quiet_s (1 s) after. */
+/* In single support: R13 a touchdown ends the running pulse (return to neutral) and no new
+ * pulse starts while the lifted foot is loaded; lifted again, a fresh force is answered
+ * (R11's 1 s hold-off was removed: docs/balance.md §5). */
 static void test_touchdown_rules(void **state)
 {
     static fixture_t f;
@@ -375,15 +376,7 @@ static void test_touchdown_rules(void **state)
         assert_true(f.tel.pulse_phase[1] != MOD_PULSE);
     }
     assert_int_equal(f.tel.pulse_phase[1], MOD_REST);
-    /* lifted again; a fresh force within 1 s is not answered ... */
-    for (k = 0; k < 5; k++) {
-        (void)step_left_off(&f, 0.0, 0.0f);
-    }
-    for (k = 0; k < 90; k++) {
-        (void)step_left_off(&f, 0.030, 0.0f);
-        assert_int_equal(f.tel.pulse_phase[1], MOD_REST);
-    }
-    /* ... one after the hold-off is (through the dead zone first, R12) */
+    /* lifted again: a fresh force is answered (through the dead zone first, R12) */
     for (k = 0; k < 20; k++) {
         (void)step_left_off(&f, 0.0, 0.0f);
     }

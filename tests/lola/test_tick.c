@@ -49,7 +49,6 @@ static void test_time_constants_in_seconds(void **st)
     assert_int_equal(S.seq.shift_ticks, ref_ticks(P.seq.shift_s));
     assert_int_equal(S.seq.lift_ticks, ref_ticks(P.seq.lift_s));
     assert_int_equal(S.seq.settle_ticks, ref_ticks(P.seq.settle_s));
-    assert_int_equal(S.admit.swing_quiet_need, ref_ticks(P.admit.swing_quiet_s));
     /* the values the docs quote: stand-up 2 s, detection 0.1 s */
     assert_int_equal(S.seq.stand_ticks, CTL_TICK_US == 12000u ? 167u : 200u);
     assert_int_equal(S.est.detect_ticks, CTL_TICK_US == 12000u ? 8u : 10u);
