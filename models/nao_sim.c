@@ -365,9 +365,9 @@ int nao_sim_reset_key(nao_sim_t *s, const char *key_name)
         s->target_rad[j] = s->d->ctrl[a];
         s->pid_integral[j] = 0.0; /* Webots resets the PID state with the world */
         s->pid_prev_err[j] = 0.0;
-        s->pid_phase = 0;
         s->servo_vstar[j] = 0.0;
     }
+    s->pid_phase = 0;
     nao_sim_forward(s);
     return 0;
 }
@@ -576,22 +576,16 @@ void nao_sim_sense(const nao_sim_t *s, ctl_sensors_t *out)
 void nao_sim_command(nao_sim_t *s, const float joint_target_rad[NAO_JOINT_COUNT])
 {
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
-        int a = s->actuator_id[j];
-        if (a < 0 || !isfinite(joint_target_rad[j])) {
-            continue; /* no actuator (coupled), or a non-finite target: keep the previous one */
+        if (!isfinite(joint_target_rad[j])) {
+            continue; /* a non-finite target: keep the previous one */
         }
         /* the joint's range (the motor law's ctrlrange equals it; the webots law's ctrl is
          * a force) */
         const double *r = s->m->jnt_range + 2 * s->joint_id[j];
-        double lo = r[0], hi = r[1];
-        double q = (double)joint_target_rad[j];
-        s->d->userdata[a] = q < lo ? lo : (q > hi ? hi : q);
-    }
-    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
-        if (!isfinite(joint_target_rad[j])) continue;
-        const double *r = s->m->jnt_range + 2 * s->joint_id[j];
         double q = (double)joint_target_rad[j];
         s->target_rad[j] = q < r[0] ? r[0] : (q > r[1] ? r[1] : q);
+        int a = s->actuator_id[j];
+        if (a >= 0) s->d->userdata[a] = s->target_rad[j]; /* none: RHipYawPitch (coupled) */
     }
 }
 

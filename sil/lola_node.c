@@ -594,17 +594,11 @@ static void on_sensor(const lcm_recv_buf_t *rb, const char *ch, const sil_sensor
         return;
     }
     {
-        sil_command_t cmd;
-        sil_telemetry_t tm;
         ctl_command_t c;
         memset(&c, 0, sizeof c);
         lola_positions_to_ctl(a.position_rad, c.joint_target_rad);
         c.status = st;
-        sil_command_from_ctl(&c, &cmd);
-        cmd.seq = msg->seq;
-        sil_telemetry_from_ctl(&t, msg->seq, st, &tm);
-        sil_command_t_publish(n->lcm, SIL_CH_COMMAND, &cmd);
-        sil_telemetry_t_publish(n->lcm, SIL_CH_TELEMETRY, &tm);
+        sil_publish_answer(n->lcm, &c, &t, msg->seq, st);
     }
     n->frames++;
     if (st != CTL_OK) n->error_frames++;

@@ -551,15 +551,7 @@ static void on_sensor(const lcm_recv_buf_t *rb, const char *ch, const sil_sensor
                             "of %g s\n", (long long)msg->seq, b->retries + 1, b->try_s);
         return;
     }
-    {
-        sil_command_t cmd;
-        sil_telemetry_t tm;
-        sil_command_from_ctl(&c, &cmd);
-        cmd.seq = msg->seq; /* the full 64-bit seq; the firmware's is its low 32 bits */
-        sil_telemetry_from_ctl(&t, msg->seq, st, &tm);
-        sil_command_t_publish(b->lcm, SIL_CH_COMMAND, &cmd);
-        sil_telemetry_t_publish(b->lcm, SIL_CH_TELEMETRY, &tm);
-    }
+    sil_publish_answer(b->lcm, &c, &t, msg->seq, st);
     b->frames++;
     if (st != CTL_OK) b->error_frames++;
     b->node_ns += sil_now_ns() - t0;

@@ -149,3 +149,15 @@ void sil_telemetry_from_ctl(const ctl_telemetry_t *in, int64_t seq, int32_t stat
     out->posture_phase = (int8_t)in->posture_phase;
     out->support = (int8_t)in->support;
 }
+
+void sil_publish_answer(lcm_t *lcm, const ctl_command_t *c, const ctl_telemetry_t *t,
+                        int64_t seq, int32_t status)
+{
+    sil_command_t cmd;
+    sil_telemetry_t tm;
+    sil_command_from_ctl(c, &cmd);
+    cmd.seq = seq;
+    sil_telemetry_from_ctl(t, seq, status, &tm);
+    sil_command_t_publish(lcm, SIL_CH_COMMAND, &cmd);
+    sil_telemetry_t_publish(lcm, SIL_CH_TELEMETRY, &tm);
+}
