@@ -63,9 +63,6 @@ include mk/deps.mk
 -include host_tools/host_tools.mk
 -include models/models.mk
 -include sil/sil.mk
--include sil/report/report.mk
--include sil/report/video.mk
--include sil/tools/tools.mk
 -include tests/tests.mk
 include mk/install.mk
 -include examples/examples.mk
@@ -75,9 +72,10 @@ all: deps $(ALL_TARGETS) ## build every host program and library (the default)
 
 check: deps $(CHECK_TARGETS) ## static checks: cppcheck; no heap, stdio or mutable data in firmware objects
 
-# The test command named in README.md and run by .ci/run.
+# The test command named in README.md and run by .ci/run. The Python tests import the
+# package that drives and reads runs (sil/analysis/nao_sil/) from this checkout.
 test: deps all $(TEST_PROGRAMS) $(CHECK_TARGETS) ## build everything and run every test (CI runs this)
-	$(Q)sh tests/run_tests.sh $(TEST_PROGRAMS) -- $(TEST_SCRIPTS)
+	$(Q)PYTHONPATH=$(CURDIR)/sil/analysis$${PYTHONPATH:+:$$PYTHONPATH} sh tests/run_tests.sh $(TEST_PROGRAMS) -- $(TEST_SCRIPTS)
 
 bench: deps $(BENCH_TARGETS) ## tick cost, fitness throughput, PSO speed and quality, SIL real-time factor (under a minute; BENCH_FULL=1: minutes)
 

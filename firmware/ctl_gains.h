@@ -1,4 +1,4 @@
-/* GENERATED FILE - do not edit. Made by sil-tune 1.0 (sil/tools/sil_tune.py --emit, docs/tune.md).
+/* GENERATED FILE - do not edit. Made by sil-tune 1.0 (sil/analysis/sil-tune --emit, docs/tune.md).
  *
  * The controller gains a tuning study chose, applied by ctl_params_default() over the
  * hand-set defaults (ctl_params_set names).

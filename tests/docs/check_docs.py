@@ -7,7 +7,7 @@ Checks, over README.md, LICENSE-free text files docs/*.md and examples/*.md:
   1. every relative Markdown link [text](target) names a file or folder inside the
      repository, and its #anchor (if any) is a heading of the target Markdown file;
   2. every file cited in backticks under a top-level folder of the repository
-     (`firmware/ctl.h`, `sil/report/plots.py`, `tests/firmware/test_{cpg,kin}.c`, ...)
+     (`firmware/ctl.h`, `sil/analysis/nao_sil/report/plots.py`, `tests/firmware/test_{cpg,kin}.c`, ...)
      exists; paths under build/ (made by make) and templates (<...>, $(...), *) are
      skipped, {a,b} alternatives are expanded;
   3. no doc names a path outside the repository (a link or backticked path that climbs

@@ -8,7 +8,7 @@ set -u
 ex=$1; replay=$2; out=$3; log=${4:-build/tests/sil/smoke/a/run.log.lcm}
 rm -rf "$out"; mkdir -p "$out"
 if [ ! -s "$log" ]; then
-  sh sil/sil-run tests/sil/smoke.ini --out "$out/run" > "$out/run.err" 2>&1 || {
+  sil/analysis/sil-run tests/sil/smoke.ini --out "$out/run" > "$out/run.err" 2>&1 || {
     echo "test_replay_frames: sil-run failed:"; cat "$out/run.err"; exit 1; }
   log=$out/run/run.log.lcm
 fi

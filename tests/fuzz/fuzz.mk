@@ -18,7 +18,7 @@ FUZZ_SECONDS ?= 60
 FUZZ_DIR     := $(BUILD)/fuzz
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS  := -std=c99 -g -O1 -D_POSIX_C_SOURCE=200809L -fsanitize=fuzzer-no-link $(FUZZ_SAN) \
-                -Ifirmware -Isil -I$(SIL_GEN) -Imodels $(SIL_LCM_CFLAGS)
+                -Ifirmware $(SIL_INC) -I$(SIL_GEN) -Imodels $(SIL_LCM_CFLAGS)
 FUZZ_NAMES   :=
 FUZZ_FW      := $(FW_SRCS)
 
@@ -36,10 +36,10 @@ $(FUZZ_DIR)/fuzz_$(1): $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,tests/fuzz/fuzz_$(1).c
 endef
 
 # ---- the targets: one line each ------------------------------------------------------------
-$(eval $(call FUZZ_TARGET,scenario,$(SIL_SCENARIO_SRCS) sil/sil_util.c models/nao_sim.c $(FUZZ_FW),$(SIL_INIH_LIBS) $(SIL_MJ_LIBS) -lm))
+$(eval $(call FUZZ_TARGET,scenario,$(SIL_SCENARIO_SRCS) sil/common/sil_util.c models/nao_sim.c $(FUZZ_FW),$(SIL_INIH_LIBS) $(SIL_MJ_LIBS) -lm))
 $(eval $(call FUZZ_TARGET,ctl_step,$(FUZZ_FW),-lm))
-$(eval $(call FUZZ_TARGET,ctl_msgs,sil/sil_msg.c sil/ctl_adapter.c sil/sil_util.c $(SIL_GEN_SRCS) $(FUZZ_FW),$(SIL_LCM_LIBS) -lm))
-$(eval $(call FUZZ_TARGET,sim_msgs,sil/sil_msg.c $(SIL_GEN_SRCS),$(SIL_LCM_LIBS) -lm))
+$(eval $(call FUZZ_TARGET,ctl_msgs,sil/transport/sil_msg.c sil/nodes/ctl_adapter.c sil/common/sil_util.c $(SIL_GEN_SRCS) $(FUZZ_FW),$(SIL_LCM_LIBS) -lm))
+$(eval $(call FUZZ_TARGET,sim_msgs,sil/transport/sil_msg.c $(SIL_GEN_SRCS),$(SIL_LCM_LIBS) -lm))
 # the serial link of the PIL image (docs/pil.md): the wire decoder alone, and the target side
 # with the whole controller behind it
 $(eval $(call FUZZ_TARGET,wire,firmware/wire.c,-lm))

@@ -1,6 +1,6 @@
 /* Fuzz target: the controller node's message decoding (sil_decode_sensor, sil_decode_config
- * of sil/sil_msg.c) and what the node does with an accepted message (sil/ctl_adapter.c, as
- * sil/ctl_node.c does). Input: records [channel byte][length, 2 bytes][payload]; any
+ * of sil/transport/sil_msg.c) and what the node does with an accepted message (sil/nodes/ctl_adapter.c, as
+ * sil/nodes/ctl_node.c does). Input: records [channel byte][length, 2 bytes][payload]; any
  * truncated, oversized, wrong-type or garbage payload on either channel. Properties: a
  * decoder accepts a message only if it re-encodes to exactly the received bytes; a
  * rejected message changes nothing; an accepted configuration is applied only when its

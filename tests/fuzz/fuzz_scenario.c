@@ -1,4 +1,4 @@
-/* Fuzz target: the scenario parser (sil/scenario.c) on arbitrary text, then --set
+/* Fuzz target: the scenario parser (sil/scenario/scenario.c) on arbitrary text, then --set
  * assignments and the consistency checks. Input: the scenario text, optionally followed by
  * a line "%%" and one --set assignment per line. Properties: the parser returns 0 or 2,
  * every error names its place ("fuzz.ini:" or "--set "), and an accepted scenario is one

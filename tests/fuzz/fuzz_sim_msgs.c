@@ -1,5 +1,5 @@
 /* Fuzz target: the simulator node's message decoding (sil_decode_command, _telemetry,
- * _ready, _stats of sil/sil_msg.c, as sil/sim_node.c uses them). Input: records [channel
+ * _ready, _stats of sil/transport/sil_msg.c, as sil/bench/sim_node.c uses them). Input: records [channel
  * byte][length, 2 bytes][payload]. Properties: a decoder accepts a message only if it
  * re-encodes to exactly the received bytes and its fields are in range (seq and counts
  * >= 0, a positive tick); a rejected message is reported with a known verdict. */

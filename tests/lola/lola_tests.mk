@@ -37,7 +37,7 @@ $(LOLA_T12_TARGETS): lola-t12-build ;
 TEST_PROGRAMS += $(LOLA_TEST_DIR)/test_lola_safety $(BUILD)/tests/lola/test_tick $(LOLA_T12)/tests/lola/test_tick
 TEST_SCRIPTS  += "$(PYTHON) tests/lola/packets.py $(LOLA_TEST_DIR)/lola-decode $(LOLA_TEST_DIR)/packets" \
                  "$(PYTHON) tests/lola/faults.py $(LOLA_T12)/sil/sil-lola $(LOLA_T12)/lola/nao-cpg-lola $(LOLA_TEST_DIR)/faults" \
-                 "SIL_BIN_DIR=$(CURDIR)/$(SIL_DIR) SIL_SCENE=$(CURDIR)/$(SIL_SCENE) PYTHON=$(PYTHON) sh sil/lola-check tests/sil/smoke.ini $(LOLA_TEST_DIR)/identity"
+                 "SIL_BIN_DIR=$(CURDIR)/$(SIL_DIR) SIL_SCENE=$(CURDIR)/$(SIL_SCENE) PYTHON=$(PYTHON) sh sil/nodes/lola-check tests/sil/smoke.ini $(LOLA_TEST_DIR)/identity"
 ALL_TARGETS   += $(LOLA_TEST_DIR)/lola-decode
 test: $(LOLA_T12_TARGETS) $(LOLA_TEST_DIR)/lola-decode $(SIL_LOLA) $(LOLA_BIN)
 endif

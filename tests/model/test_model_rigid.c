@@ -2,7 +2,7 @@
  * the bench's robot stands up under the firmware controller (no CPG, double support,
  * exactly as in ds_push_x_nocpg: the motor-data servo, 5.00 s), then every joint is pinned
  * at its angle of that instant (models/scene_rigid.xml) and the paper's push, F along +x at
- * the site torso_com from t = 5.00 s for 0.25 s as sil/push.c applies it, is given to the
+ * the site torso_com from t = 5.00 s for 0.25 s as sil/bench/push.c applies it, is given to the
  * rigid robot with no controller. The largest F it survives (torso tilt never beyond the
  * bench's 0.6 rad fall threshold within 4 s) is found by bisection to 0.01 N and must match
  * the documented value within +-0.3 N; at 15 N the extremes of the torso pitch are printed.
@@ -79,7 +79,7 @@ int main(int argc, char **argv)
         CHECK(j == NAO_R_HIP_YAW_PITCH || (pin[j] >= 0 && !s.m->eq_active[pin[j]]),
               "%s: no inactive equality %s", scene, n);
     }
-    /* stand up under the controller, as the bench does (sil/sim_node.c run_loop) */
+    /* stand up under the controller, as the bench does (sil/bench/sim_node.c run_loop) */
     static ctl_params_t p;
     static ctl_state_t st;
     ctl_params_default(&p);

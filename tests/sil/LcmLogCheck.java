@@ -10,7 +10,7 @@
 // message (floats as Java prints them, which round-trips the float32). Exit 1 on any channel
 // whose type lcm-spy would not know, or a message that does not decode. With --listen it
 // subscribes to every channel on URL, as lcm-spy does, and prints the same once N messages
-// arrived (exit 1 if they do not within 20 s): sil/tools/sil-spy --check uses it.
+// arrived (exit 1 if they do not within 20 s): sil/analysis/sil-spy --check uses it.
 import java.io.EOFException;
 import java.lang.reflect.Array;
 import java.lang.reflect.Field;

@@ -13,7 +13,7 @@ START=
 run() { # name, sil-run arguments after the scenario (with START set, the push at START s,
   # not 2.5 s: a --set key may be given once)
   n=$1; shift
-  sh sil/sil-run sil/scenarios/ds_push_x_cpg.ini --out "$OUT/$n" --set model.profile=motor \
+  sil/analysis/sil-run sil/scenarios/ds_push_x_cpg.ini --out "$OUT/$n" --set model.profile=motor \
     --set scenario.duration_s=3.5 --set push.start_s=${START:-2.5} --set "push.force_n=12 0 0" "$@" \
     > "$OUT/$n.log" 2>&1 || { cat "$OUT/$n.log"; fail "run $n"; }
 }

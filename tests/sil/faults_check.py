@@ -2,7 +2,7 @@
 """The effects of the [faults] runs of tests/sil/faults.sh, each against an expectation that
 does not come from the fault code: the simulator's own state (ticks.csv, qpos.csv: MuJoCo's
 pose, contact forces and sole positions), the sensor frames the controller received (the
-run's LCM log, decoded by sil/tools/lcmlog.py), the no-fault run from the same initial state,
+run's LCM log, decoded by sil/analysis/nao_sil/tools/lcmlog.py), the no-fault run from the same initial state,
 closed forms (the FSR-weighted ZMP, m g, Coulomb's mu N) and a binomial bound.
 
 usage: faults_check.py OUT   (the folder faults.sh ran into)"""
@@ -17,8 +17,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "sil", "tools"))
-import lcmlog  # noqa: E402
+from nao_sil.tools import lcmlog  # noqa: E402
 
 OUT = sys.argv[1]
 G = 9.81

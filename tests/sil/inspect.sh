@@ -1,6 +1,6 @@
 #!/bin/sh
 # Inspecting a run (docs/sil.md "Inspecting a run"), on one smoke run (tests/sil/smoke.ini):
-#  - sil/tools/lcmlog.py reads run.log.lcm into arrays that equal ticks.csv bit for bit
+#  - sil/analysis/nao_sil/tools/lcmlog.py reads run.log.lcm into arrays that equal ticks.csv bit for bit
 #    (float32) wherever ticks.csv logs a message field, and names the byte of a damaged log;
 #  - Java's LCM log reader with the bench's jar decodes the first message of every channel,
 #    each type found by lcm-spy's own type database, and agrees with the Python reader; all
@@ -23,7 +23,7 @@ scene=${SIL_SCENE:-models/scene.xml}
 export SIL_LCM_PY=${SIL_LCM_PY:-build/sil/python}
 fail() { echo "inspect: $*"; exit 1; }
 rm -rf "$out"; mkdir -p "$out"
-sh sil/sil-run tests/sil/smoke.ini --out "$out/run" 2>"$out/run.err" || {
+sil/analysis/sil-run tests/sil/smoke.ini --out "$out/run" 2>"$out/run.err" || {
   cat "$out/run.err"; fail "the smoke run failed"; }
 
 # --- Python reader vs ticks.csv, and damaged logs
@@ -33,8 +33,7 @@ grep -q "^types	6 known to lcm-spy; ctl_stats_t round trip ok" "$out/java.txt" |
 $py - "$out/run" "$out/java.txt" <<'PY' || exit 1
 import csv, json, os, struct, subprocess, sys
 import numpy as np
-sys.path.insert(0, "sil/tools")
-import lcmlog
+from nao_sil.tools import lcmlog
 d, java_txt = sys.argv[1], sys.argv[2]
 def check(cond, what):
     if not cond:
@@ -100,30 +99,30 @@ for name, data, want in (("trunc.lcm", raw[:-7], "truncated event"),
                          ("sync.lcm", raw[:first_len] + b"\0" + raw[first_len + 1:], "byte %d" % first_len)):
     p = os.path.join(d, name)
     open(p, "wb").write(data)
-    r = subprocess.run([sys.executable, "sil/tools/lcmlog.py", p], stdout=subprocess.PIPE,
+    r = subprocess.run([sys.executable, "sil/analysis/lcmlog", p], stdout=subprocess.PIPE,
                        stderr=subprocess.PIPE, universal_newlines=True)
     check(r.returncode == 2 and want in r.stderr, "damaged log %s: exit %d, %r" % (name, r.returncode, r.stderr))
 PY
 
 # --- the spy path without a display: player and Java subscriber in a user + net namespace
 SIL_JAR=$jar LCM_JAVA_JAR=$lcmjar SIL_JAVA_CHECK_DIR=$checkdir \
-  sh sil/tools/sil-spy "$out/run" --speed 2 --check 902 >"$out/spy.txt" 2>"$out/spy.err" || {
+  sh sil/analysis/sil-spy "$out/run" --speed 2 --check 902 >"$out/spy.txt" 2>"$out/spy.err" || {
   cat "$out/spy.err"; fail "sil-spy --check: the log did not reach the subscriber"; }
 n=$(grep -c "	sil\.[a-z_]*_t	" "$out/spy.txt")
 [ "$n" -eq 5 ] || { cat "$out/spy.txt"; fail "sil-spy --check decoded $n channels, not 5"; }
-env -u DISPLAY SIL_JAR=$jar sh sil/tools/sil-spy "$out/run" >/dev/null 2>"$out/spy-nodisplay.err"
+env -u DISPLAY SIL_JAR=$jar sh sil/analysis/sil-spy "$out/run" >/dev/null 2>"$out/spy-nodisplay.err"
 rc=$?
 [ $rc -eq 1 ] && grep -q "DISPLAY is not set" "$out/spy-nodisplay.err" || fail "sil-spy without a display: exit $rc"
 # a display that cannot be reached (no X server on :97): one line, as make replay says it,
 # not Java's stack trace
 [ ! -e /tmp/.X11-unix/X97 ] || fail "an X server is on :97 here: the unreachable-display case needs a free number"
-DISPLAY=:97 SIL_JAR=$jar sh sil/tools/sil-spy "$out/run" >/dev/null 2>"$out/spy-unreachable.err"
+DISPLAY=:97 SIL_JAR=$jar sh sil/analysis/sil-spy "$out/run" >/dev/null 2>"$out/spy-unreachable.err"
 rc=$?
 [ $rc -eq 1 ] && [ "$(wc -l < "$out/spy-unreachable.err")" -eq 1 ] && grep -q "cannot reach the X display" "$out/spy-unreachable.err" \
   || { cat "$out/spy-unreachable.err"; fail "sil-spy with an unreachable display: exit $rc, not one line"; }
 
 # --- a 2 s video: frame count, size, the arrow only while pushed (2.50 - 2.70 s)
-$py sil/report/video.py "$out/run" --out "$out/smoke.mp4" --t0 1 --t1 3 --width 240 --height 200 \
+$py sil/analysis/sil-video "$out/run" --out "$out/smoke.mp4" --t0 1 --t1 3 --width 240 --height 200 \
   --model "$scene" --video-bin "$video_bin" 2>"$out/video.err" || { cat "$out/video.err"; fail "video.py failed"; }
 probe=$(ffprobe -v error -count_frames -select_streams v:0 \
   -show_entries stream=codec_name,width,height,nb_read_frames,r_frame_rate -of csv=p=0 "$out/smoke.mp4")

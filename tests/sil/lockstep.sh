@@ -17,7 +17,7 @@ fails=0
 run() {
   name=$1; what=$2; shift 2
   t0=$(date +%s%N)
-  SIL_CTL="$fault $what" sh sil/sil-run tests/sil/smoke.ini --set bench.timeout_s=0.5 \
+  SIL_CTL="$fault $what" sil/analysis/sil-run tests/sil/smoke.ini --set bench.timeout_s=0.5 \
     --set scenario.duration_s=1.0 --set push.start_s=0.5 --out "$out/$name" "$@" 2>"$out/$name.err"
   rc=$?
   wall_ms=$(( ($(date +%s%N) - t0) / 1000000 ))

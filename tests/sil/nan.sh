@@ -9,7 +9,7 @@ out=${SIL_TEST_OUT:-build/tests/sil}/nan
 py=${PYTHON:-/usr/bin/python3}
 rm -rf "$out"; mkdir -p "$out"
 for field in gyro joint fsr torso_angle; do
-  sh sil/sil-run tests/sil/nan.ini --set inject.nan_field=$field --out "$out/$field" \
+  sil/analysis/sil-run tests/sil/nan.ini --set inject.nan_field=$field --out "$out/$field" \
     2>"$out/$field.err" || { echo "nan: run with a NaN in $field failed:"; cat "$out/$field.err"; exit 1; }
   $py - "$out/$field" "$field" <<'PY' || exit 1
 import csv, json, math, struct, sys

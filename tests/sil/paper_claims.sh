@@ -12,13 +12,12 @@ rm -rf "$out"; mkdir -p "$out"
 for r in ds_push_x_cpg ds_push_x_nocpg ss_left_push_y_cpg ss_left_push_y_nocpg; do
   # in-process (byte-identical to the two-process udpm run: tests/sil/smoke.sh), and a
   # generous wall-clock lockstep timeout: the webots plant is heavy on a loaded host
-  sh sil/sil-run "sil/scenarios/$r.ini" --inproc --set bench.timeout_s=20 --out "$out/$r" 2>"$out/$r.err" || {
+  sil/analysis/sil-run "sil/scenarios/$r.ini" --inproc --set bench.timeout_s=20 --out "$out/$r" 2>"$out/$r.err" || {
     echo "paper_claims: run $r failed:"; cat "$out/$r.err"; exit 1; }
 done
 $py - "$out" tests/sil/paper_claims.expected <<'PY'
 import os, sys
-sys.path.insert(0, "sil/report")
-import metrics, report
+from nao_sil.report import metrics, report
 out, expected_path = sys.argv[1], sys.argv[2]
 m = {r: metrics.compute_dir(os.path.join(out, r)) for r in
      ("ds_push_x_cpg", "ds_push_x_nocpg", "ss_left_push_y_cpg", "ss_left_push_y_nocpg")}

@@ -12,7 +12,7 @@ if ! command -v "$qemu" > /dev/null 2>&1; then
   echo "pil: $qemu not installed: PIL smoke test skipped"
   exit 0
 fi
-sh sil/pil-check tests/sil/smoke.ini "$out" --corrupt-tx-every 100 --corrupt-rx-every 140 \
+sh sil/nodes/pil-check tests/sil/smoke.ini "$out" --corrupt-tx-every 100 --corrupt-rx-every 140 \
   --try-timeout-s 0.3 --retries 5 || exit 1
 $py - "$out/pil.json" "$out/pil/run.json" <<'PY' || exit 1
 import json, sys

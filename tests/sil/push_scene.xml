@@ -1,4 +1,4 @@
-<!-- Test scene for sil/push.c: one free block in zero gravity, nothing to touch, so a push's
+<!-- Test scene for sil/bench/push.c: one free block in zero gravity, nothing to touch, so a push's
      effect has a closed form (linear and angular impulse). -->
 <mujoco model="push_test">
   <compiler angle="radian"/>

@@ -14,8 +14,8 @@ rm -rf "$out"; mkdir -p "$out"
 fails=0
 bad() { echo "reject: $*"; fails=$((fails + 1)); }
 short="--set scenario.duration_s=1.0 --set push.start_s=0.3"
-sh sil/sil-run tests/sil/smoke.ini $short --out "$out/clean" 2>"$out/clean.err" || bad "clean run failed: $(cat "$out/clean.err")"
-sh sil/sil-run tests/sil/smoke.ini $short --set inject.garbage_s=0.5 --out "$out/ctl" 2>"$out/ctl.err" \
+sil/analysis/sil-run tests/sil/smoke.ini $short --out "$out/clean" 2>"$out/clean.err" || bad "clean run failed: $(cat "$out/clean.err")"
+sil/analysis/sil-run tests/sil/smoke.ini $short --set inject.garbage_s=0.5 --out "$out/ctl" 2>"$out/ctl.err" \
   || bad "run with malformed messages to the controller failed: $(cat "$out/ctl.err")"
 for f in ticks.csv qpos.csv; do
   cmp -s "$out/clean/$f" "$out/ctl/$f" || bad "the controller acted on a malformed message: $f differs"
@@ -23,7 +23,7 @@ done
 $py -c 'import json,sys; r=json.load(open(sys.argv[1]))
 assert r["ok"] is True and r["controller"]["rejected_messages"] == 8 and r["controller"]["frames_handled"] == 100, r["controller"]' \
   "$out/ctl/run.json" || bad "controller: run.json"
-SIL_CTL="$fault --garbage-at 20" sh sil/sil-run tests/sil/smoke.ini $short --out "$out/sim" 2>"$out/sim.err"
+SIL_CTL="$fault --garbage-at 20" sil/analysis/sil-run tests/sil/smoke.ini $short --out "$out/sim" 2>"$out/sim.err"
 rc=$?
 [ $rc -eq 1 ] || bad "malformed messages to the simulator: exit status $rc, want 1"
 grep -q "16 rejected messages; first: rejected message on SIL_COMMAND: undecodable" "$out/sim.err" \

@@ -12,7 +12,7 @@ py=${PYTHON:-/usr/bin/python3}
 rm -rf "$out"; mkdir -p "$out"
 for r in a b; do
   mode=; [ $r = b ] && mode=--inproc
-  sh sil/sil-run tests/sil/smoke.ini $mode --out "$out/$r" 2>"$out/$r.err" || {
+  sil/analysis/sil-run tests/sil/smoke.ini $mode --out "$out/$r" 2>"$out/$r.err" || {
     echo "smoke: run $r failed:"; cat "$out/$r.err"; exit 1; }
 done
 for f in ticks.csv qpos.csv run.log.lcm; do
@@ -82,7 +82,7 @@ PY
 # angle has the configured sigma (the noise-free IMU angle equals the true torso angle)
 for r in c d e; do
   seed=3; [ $r = e ] && seed=4
-  sh sil/sil-run tests/sil/smoke.ini --set noise.enabled=on --set noise.seed=$seed \
+  sil/analysis/sil-run tests/sil/smoke.ini --set noise.enabled=on --set noise.seed=$seed \
     --set noise.torso_angle_rad=0.002 --out "$out/$r" 2>"$out/$r.err" || {
     echo "smoke: noisy run $r failed:"; cat "$out/$r.err"; exit 1; }
 done

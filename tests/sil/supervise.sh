@@ -44,14 +44,14 @@ now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
 json() { $py -c 'import json,sys; r=json.load(open(sys.argv[1])); sys.exit(0 if eval(sys.argv[2]) else 1)' "$@"; }
 
 # an older, complete run in the folder
-sh sil/sil-run tests/sil/smoke.ini --set scenario.duration_s=1 --set push.start_s=0.5 \
+sil/analysis/sil-run tests/sil/smoke.ini --set scenario.duration_s=1 --set push.start_s=0.5 \
   --out "$out/run" 2>"$out/first.err" || { echo "supervise: first run failed"; cat "$out/first.err"; exit 1; }
 json "$out/run/run.json" 'r["ok"] is True' || bad "first run not ok"
 
 # 1. SIGKILL the simulator mid-run
 rm -f "$out/sim.pid" "$out/ctl.pid"
 t0=$(now_ms)
-sh sil/sil-run tests/sil/smoke.ini $long --out "$out/run" 2>"$out/kill_sim.err" &
+sil/analysis/sil-run tests/sil/smoke.ini $long --out "$out/run" 2>"$out/kill_sim.err" &
 runpid=$!
 spid=$(wait_pid "$out/sim.pid"); cpid=$(cat "$out/ctl.pid")
 kill -KILL "$spid"
@@ -71,7 +71,7 @@ ls -a "$out" | grep -q '^\.run\.run-' && bad "killed simulator: a temporary run 
 # 2. SIGSTOP the controller mid-run
 rm -f "$out/sim.pid" "$out/ctl.pid"
 t0=$(now_ms)
-sh sil/sil-run tests/sil/smoke.ini $long --out "$out/stop" 2>"$out/stop_ctl.err" &
+sil/analysis/sil-run tests/sil/smoke.ini $long --out "$out/stop" 2>"$out/stop_ctl.err" &
 runpid=$!
 cpid=$(wait_pid "$out/ctl.pid"); spid=$(cat "$out/sim.pid")
 t1=$(now_ms)
@@ -90,7 +90,7 @@ grep -q "FAILED (sil-ctl)" "$out/stop_ctl.err" || bad "stopped controller: messa
 
 # 3. SIGTERM to sil-run
 rm -f "$out/sim.pid" "$out/ctl.pid"
-sh sil/sil-run tests/sil/smoke.ini $long --out "$out/term" 2>"$out/term.err" &
+sil/analysis/sil-run tests/sil/smoke.ini $long --out "$out/term" 2>"$out/term.err" &
 runpid=$!
 spid=$(wait_pid "$out/sim.pid"); cpid=$(cat "$out/ctl.pid")
 t1=$(now_ms)
@@ -110,7 +110,7 @@ json "$out/term/run.json" 'sum(1 for _ in open(sys.argv[1].replace("run.json", "
 # 4. SIGKILL to sil-run: no node outlives it; the next run into the folder removes the
 #    temporary folder it left
 rm -f "$out/sim.pid" "$out/ctl.pid"
-sh sil/sil-run tests/sil/smoke.ini $long --out "$out/kill" 2>"$out/kill.err" &
+sil/analysis/sil-run tests/sil/smoke.ini $long --out "$out/kill" 2>"$out/kill.err" &
 runpid=$!
 spid=$(wait_pid "$out/sim.pid"); cpid=$(cat "$out/ctl.pid")
 kill -KILL $runpid
@@ -119,13 +119,13 @@ i=0; while { ! gone "$spid" || ! gone "$cpid"; } && [ $i -lt 30 ]; do sleep 0.1;
 gone "$spid" || { bad "SIGKILL: the simulator ($spid) outlived sil-run"; kill -KILL "$spid" 2>/dev/null; }
 gone "$cpid" || { bad "SIGKILL: the controller ($cpid) outlived sil-run"; kill -KILL "$cpid" 2>/dev/null; }
 ls -a "$out" | grep -q '^\.kill\.run-' || bad "SIGKILL: no temporary folder left (test assumption)"
-sh sil/sil-run tests/sil/smoke.ini --set scenario.duration_s=0.5 --set push.start_s=0.1 \
+sil/analysis/sil-run tests/sil/smoke.ini --set scenario.duration_s=0.5 --set push.start_s=0.1 \
   --out "$out/kill" 2>"$out/kill2.err" || bad "run after SIGKILL failed: $(cat "$out/kill2.err")"
 ls -a "$out" | grep -q '^\.kill\.run-' && bad "the SIGKILLed run's temporary folder was not removed"
 
 # 5. the output folder is checked before anything starts
 expect2() { want=$1; shift
-  msg=$(sh sil/sil-run tests/sil/smoke.ini "$@" 2>&1); rc=$?
+  msg=$(sil/analysis/sil-run tests/sil/smoke.ini "$@" 2>&1); rc=$?
   [ $rc -eq 2 ] || bad "'$*': exit status $rc, want 2"
   echo "$msg" | grep -qF -- "$want" || bad "'$*': message '$msg' lacks '$want'"; }
 rm -f "$out/sim.pid"
@@ -140,7 +140,7 @@ expect2 "holds files that are not a run's (thesis.tex)" --out "$out/home"
 # a run folder the report has read (metrics.json beside the outputs) is still a run's: make sil
 # reruns into it when a scenario changes
 : >"$out/kill/metrics.json"
-sh sil/sil-run tests/sil/smoke.ini --set scenario.duration_s=0.5 --set push.start_s=0.1 \
+sil/analysis/sil-run tests/sil/smoke.ini --set scenario.duration_s=0.5 --set push.start_s=0.1 \
   --out "$out/kill" 2>"$out/rerun.err" || bad "rerun into a reported run folder refused: $(cat "$out/rerun.err")"
 [ ! -e "$out/kill/metrics.json" ] || bad "the older run's metrics.json survived the rerun"
 [ $fails -eq 0 ] || exit 1

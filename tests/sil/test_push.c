@@ -1,4 +1,4 @@
-/* Pushes (sil/push.c) on a free block in zero gravity (tests/sil/push_scene.xml), checked
+/* Pushes (sil/bench/push.c) on a free block in zero gravity (tests/sil/push_scene.xml), checked
  * against the impulse-momentum closed forms: linear velocity F (T - ramp) / m, angular
  * momentum r x F (T - ramp) for a push off the CoM; the tick schedule of start and end. */
 #include <setjmp.h>

@@ -1,4 +1,4 @@
-/* Scenario parser (sil/scenario.c): every error names file:line (or the --set argument) and
+/* Scenario parser (sil/scenario/scenario.c): every error names file:line (or the --set argument) and
  * returns 2; valid files give the values written in them. */
 #include <setjmp.h>
 #include <stdarg.h>

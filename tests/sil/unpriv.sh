@@ -18,7 +18,7 @@ if [ "$(id -u)" -eq 0 ]; then
 else
   as=""
 fi
-$as sh sil/sil-run tests/sil/smoke.ini --set scenario.duration_s=1.0 --set push.start_s=0.5 \
+$as sil/analysis/sil-run tests/sil/smoke.ini --set scenario.duration_s=1.0 --set push.start_s=0.5 \
   --out "$tmp/run" 2>"$out/run.err"
 rc=$?
 [ $rc -eq 0 ] || bad "unprivileged run: exit status $rc: $(cat "$out/run.err")"
@@ -32,7 +32,7 @@ fi
 mkdir -p "$out/fakebin"
 printf '#!/bin/sh\necho "unshare: unshare failed: Operation not permitted" >&2\nexit 1\n' >"$out/fakebin/unshare"
 chmod +x "$out/fakebin/unshare"
-msg=$(PATH="$out/fakebin:$PATH" sh sil/sil-run tests/sil/smoke.ini --out "$out/nons" 2>&1); rc=$?
+msg=$(PATH="$out/fakebin:$PATH" sil/analysis/sil-run tests/sil/smoke.ini --out "$out/nons" 2>&1); rc=$?
 [ $rc -eq 3 ] || bad "without user namespaces: exit status $rc, want 3"
 echo "$msg" | grep -q "unprivileged user namespaces are disabled" || bad "without user namespaces: '$msg'"
 [ ! -e "$out/nons/run.json" ] || bad "without user namespaces: a run.json was written"

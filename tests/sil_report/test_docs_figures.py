@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""sil/report/docs_figures.py (make sil-docs-figures): a committed figure that the new one
+"""sil/analysis/nao_sil/report/docs_figures.py (make sil-docs-figures): a committed figure that the new one
 matches within the rendering tolerance is kept byte for byte; a real change is written.
 
 The "rendering noise" case is the measured one: a fresh build's snapshot strip differs from

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""sil/report/metrics.py on synthetic runs with known answers, and its input errors."""
+"""sil/analysis/nao_sil/report/metrics.py on synthetic runs with known answers, and its input errors."""
 
 import json
 import os
@@ -11,11 +11,10 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(ROOT, "sil", "report"))
 
 import synth  # noqa: E402
-import metrics  # noqa: E402
-import silrun  # noqa: E402
+from nao_sil.report import metrics  # noqa: E402
+from nao_sil import runfolder  # noqa: E402
 
 METRICS = os.path.join(ROOT, "sil", "report", "metrics.py")
 TOL = 1e-9
@@ -158,7 +157,7 @@ class KnownAnswers(unittest.TestCase):
                       r.stderr)
         self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
         self.assertFalse(os.path.exists(os.path.join(folder, "metrics.json")))
-        with self.assertRaises(silrun.InputError):
+        with self.assertRaises(runfolder.InputError):
             metrics.compute_dir(folder)
         r = run_cli(folder, "--allow-failed")
         self.assertEqual(r.returncode, 0, r.stderr)

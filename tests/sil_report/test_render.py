@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""sil/report/render.c: headless (OSMesa) rendering smoke test and its input errors.
+"""sil/analysis/view/render.c: headless (OSMesa) rendering smoke test and its input errors.
 
 usage: test_render.py RENDER_BIN
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""sil/report/report.py: claim logic on synthetic paper runs, extra-run table, bad input,
+"""sil/analysis/nao_sil/report/report.py: claim logic on synthetic paper runs, extra-run table, bad input,
 and the `make sil-report CLAIMS=1` wiring.
 
 usage: test_report.py [RENDER_BIN]   (with RENDER_BIN one full run renders the strips)
@@ -14,10 +14,9 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(ROOT, "sil", "report"))
 
 import synth  # noqa: E402
-import report  # noqa: E402
+from nao_sil.report import report  # noqa: E402
 
 REPORT = os.path.join(ROOT, "sil", "report", "report.py")
 BOX = os.path.join(HERE, "box.xml")

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""sil/report/video.py's captions and frame list, and the report's video links, on
+"""sil/analysis/nao_sil/report/video.py's captions and frame list, and the report's video links, on
 synthetic runs with known answers (tests/sil_report/synth.py). The rendering itself is
 tested on a real run by tests/sil/inspect.sh."""
 
@@ -12,18 +12,15 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(ROOT, "sil", "report"))
 
 import synth  # noqa: E402
-import metrics  # noqa: E402
-import report  # noqa: E402
-import silrun  # noqa: E402
-import video  # noqa: E402
+from nao_sil.report import metrics, report, video  # noqa: E402
+from nao_sil import runfolder  # noqa: E402
 
 
 def load(d):
     ticks, m = metrics.load_dir(d)
-    return ticks, m, silrun.read_run_json(os.path.join(d, "run.json"))
+    return ticks, m, runfolder.read_run_json(os.path.join(d, "run.json"))
 
 
 class Events(unittest.TestCase):

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""sil/tools/sensitivity_map.py: the window where the single-support claim holds (baseline
+"""sil/analysis/nao_sil/tools/sensitivity_map.py: the window where the single-support claim holds (baseline
 foot down without a fall, CPG run up), read from a results.csv written here with known
 outcomes; a file that is not such a results.csv is refused with exit 2.
 
@@ -13,8 +13,7 @@ import tempfile
 import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "sil", "tools"))
-import sensitivity_map  # noqa: E402
+from nao_sil.tools import sensitivity_map  # noqa: E402
 
 TOOL = os.path.join(ROOT, "sil", "tools", "sensitivity_map.py")
 AXES = list(sensitivity_map.AXES)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""sil/tools/step_check.py: its tolerances judge as docs/model.md "Physics step" states
+"""sil/analysis/nao_sil/tools/step_check.py: its tolerances judge as docs/model.md "Physics step" states
 (synthetic metrics on both sides of each bound), and one real pair of runs (the smoke
 scenario, motor plant, 2 s, at 2 ms and at 1 ms) gives a table row within tolerance and
 exit status 0; a missing scenario is an error naming it.
@@ -12,8 +12,7 @@ import tempfile
 import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "sil", "tools"))
-import step_check  # noqa: E402
+from nao_sil.tools import step_check  # noqa: E402
 
 
 def m(**kw):

@@ -1,6 +1,6 @@
 # Sourced by tests/sweep/sweep.sh and tests/tune/tune.sh: a Dask cluster on 127.0.0.1 for one
 # test (loopback only; the ports are free ones). Needs PY and OUT; exports PYTHONPATH so that
-# the workers import sil/tools/sweep_run.py from this checkout.
+# the workers import sil/analysis/nao_sil/sweep/worker.py from this checkout.
 #   dask_start N THREADS   the scheduler and N workers of THREADS threads, in the background;
 #                          sets DASK_URL
 #   dask_wait N            returns once N workers are connected (fails after 20 s)
@@ -11,7 +11,7 @@ DASK_SCHED= DASK_WORKERS=
 dask_start() {
   _port=$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
   _dport=$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-  export PYTHONPATH="$(pwd)/sil/tools${PYTHONPATH:+:$PYTHONPATH}"
+  export PYTHONPATH="$(pwd)/sil/analysis${PYTHONPATH:+:$PYTHONPATH}"
   export DASK_DISTRIBUTED__WORKER__DAEMON=False
   DASK_URL="tcp://127.0.0.1:$_port"
   dask-scheduler --host 127.0.0.1 --port "$_port" --dashboard-address "127.0.0.1:$_dport" --no-show \

@@ -8,7 +8,7 @@
 set -u
 PY=${PYTHON:-/usr/bin/python3}
 OUT=${SWEEP_TEST_OUT:-build/tests/sweep}/edges
-SW="$PY sil/tools/sil_sweep.py --no-progress"
+SW="$PY sil/analysis/sil-sweep --no-progress"
 fail() { echo "edges.sh: FAIL: $*"; exit 1; }
 rm -rf "$OUT" && mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# sil-sweep (sil/tools/sil_sweep.py): a tiny threshold sweep (tests/sweep/tiny.sweep, motor
+# sil-sweep (sil/analysis/sil-sweep): a tiny threshold sweep (tests/sweep/tiny.sweep, motor
 # plant, 3.5 s runs) on the local pool with 2 workers in-process, 1 worker over udpm (each run
 # in its own namespace), and through a Dask cluster of one
 # scheduler and two workers on 127.0.0.1 (started and stopped here); results.csv must be the
@@ -10,7 +10,7 @@
 set -u
 PY=${PYTHON:-/usr/bin/python3}
 OUT=${SWEEP_TEST_OUT:-build/tests/sweep}
-SW="$PY sil/tools/sil_sweep.py --no-progress"
+SW="$PY sil/analysis/sil-sweep --no-progress"
 fail() { echo "sweep.sh: FAIL: $*"; exit 1; }
 rm -rf "$OUT" && mkdir -p "$OUT"
 

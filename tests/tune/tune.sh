@@ -1,5 +1,5 @@
 #!/bin/sh
-# sil-tune (sil/tools/sil_tune.py, docs/tune.md) on the tiny study (tests/tune/tiny.study: 2
+# sil-tune (sil/analysis/sil-tune, docs/tune.md) on the tiny study (tests/tune/tiny.study: 2
 # gains, 6 trials in batches of 2, 2 pushes of 4.5 s):
 #  - on the local pool: every trial complete, trial 0 the defaults, and the chosen trial's
 #    objective equal to the one computed here from sil-run runs of its --set file
@@ -18,7 +18,7 @@
 set -u
 PY=${PYTHON:-/usr/bin/python3}
 OUT=${TUNE_TEST_OUT:-build/tests/tune}
-TUNE="$PY sil/tools/sil_tune.py --no-progress"
+TUNE="$PY sil/analysis/sil-tune --no-progress"
 LIB=${FW_HOST_LIB:-build/host/libfirmware.a}
 fail() { echo "tune.sh: FAIL: $*"; exit 1; }
 rm -rf "$OUT" && mkdir -p "$OUT"
@@ -62,7 +62,7 @@ chosen=$($PY -c 'import json,sys; print(json.load(open(sys.argv[1]))["chosen"])'
 for c in dsy_10:"0 10 0" paper_ds:"15 0 0"; do
   name=${c%%:*}; f=${c#*:}
   for cpg in on off; do
-    sh sil/sil-run sil/scenarios/ds_push_x_cpg.ini --inproc --set-file "$OUT/local/tiny.set" \
+    sil/analysis/sil-run sil/scenarios/ds_push_x_cpg.ini --inproc --set-file "$OUT/local/tiny.set" \
       --set scenario.duration_s=4.5 --set push.start_s=2.5 --set bench.stop_on_fall=on \
       --set "push.force_n=$f" --set cpg.enabled=$cpg --out "$OUT/ref/${name}_$cpg" \
       2> "$OUT/ref_${name}_$cpg.err" || { cat "$OUT/ref_${name}_$cpg.err"; fail "reference run $name $cpg"; }
@@ -70,8 +70,7 @@ for c in dsy_10:"0 10 0" paper_ds:"15 0 0"; do
 done
 $PY - "$OUT" "$chosen" <<'PYEOF' || fail "the chosen trial's objective is not the runs' swing ratio"
 import csv, json, os, sys
-sys.path.insert(0, "sil/report")
-import metrics
+from nao_sil.report import metrics
 out, chosen = sys.argv[1], int(sys.argv[2])
 ratios = []
 for name in ("dsy_10", "paper_ds"):

@@ -2,7 +2,7 @@
  * sensor map from LoLA every 12 ms, one actuator map back (docs/integration.md §4, field
  * names and sizes from the RoboCup SPL teams' public LoLA clients, docs/sources.md §3.5).
  * Decoding and encoding use msgpack-c (Debian libmsgpack-dev); the robot program
- * (lola_main.c) and the bench's LoLA endpoint (sil/lola_node.c) share this file.
+ * (lola_main.c) and the bench's LoLA endpoint (sil/nodes/lola_node.c) share this file.
  *
  * Sensor map keys and element counts (LoLA's joint order, lola_joint below):
  *   Position 25, Stiffness 25, Current 25, Temperature 25, Status 25 (joints),

@@ -1,0 +1,1 @@
+"""The report of a set of runs: metrics, plots, report.md, videos, docs figures."""

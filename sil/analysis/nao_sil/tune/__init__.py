@@ -1,0 +1,1 @@
+"""Tuning the controller's gains with Optuna on the bench."""
