@@ -4,7 +4,7 @@
 PY=${PYTHON:-/usr/bin/python3}
 out=$("$PY" -S sil/analysis/sil-metrics build/no-such-run 2>&1); rc=$?
 if [ $rc -eq 2 ] && printf '%s' "$out" | grep -q "cannot import numpy.*python3-numpy"; then
-  echo "test_pyneeds: metrics.py without numpy: exit 2, names python3-numpy"
+  echo "test_pyneeds: sil-metrics without numpy: exit 2, names python3-numpy"
 else
   echo "test_pyneeds: expected exit 2 naming python3-numpy, got $rc: $out"; exit 1
 fi

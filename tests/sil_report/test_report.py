@@ -18,7 +18,7 @@ sys.path.insert(0, HERE)
 import synth  # noqa: E402
 from nao_sil.report import report  # noqa: E402
 
-REPORT = os.path.join(ROOT, "sil", "report", "report.py")
+REPORT = os.path.join(ROOT, "sil", "analysis", "sil-report")
 BOX = os.path.join(HERE, "box.xml")
 RENDER = None
 
