@@ -1,7 +1,7 @@
 #!/bin/sh
 # The result, not only the code: the paper's four runs (sil/scenarios/, on the default
 # reference plant: docs/calibration.md) through sil-run, then the report's own checks: the
-# plant's calibration criteria on the baselines (report.py calibration) and the paper's
+# plant's calibration criteria on the baselines (claims.py calibration) and the paper's
 # claims (claims_ds, claims_ss). Every claim listed in
 # tests/sil/paper_claims.expected as holding must still hold; a claim that starts to hold
 # is reported so that the list can be updated.
@@ -17,13 +17,13 @@ for r in ds_push_x_cpg ds_push_x_nocpg ss_left_push_y_cpg ss_left_push_y_nocpg; 
 done
 $py - "$out" tests/sil/paper_claims.expected <<'PY'
 import os, sys
-from nao_sil.report import metrics, report
+from nao_sil.report import claims as report_claims, metrics
 out, expected_path = sys.argv[1], sys.argv[2]
 m = {r: metrics.compute_dir(os.path.join(out, r)) for r in
      ("ds_push_x_cpg", "ds_push_x_nocpg", "ss_left_push_y_cpg", "ss_left_push_y_nocpg")}
-claims = (report.calibration(m["ds_push_x_nocpg"], m["ss_left_push_y_nocpg"]) +
-          report.claims_ds(m["ds_push_x_nocpg"], m["ds_push_x_cpg"]) +
-          report.claims_ss(m["ss_left_push_y_nocpg"], m["ss_left_push_y_cpg"]))
+claims = (report_claims.calibration(m["ds_push_x_nocpg"], m["ss_left_push_y_nocpg"]) +
+          report_claims.claims_ds(m["ds_push_x_nocpg"], m["ds_push_x_cpg"]) +
+          report_claims.claims_ss(m["ss_left_push_y_nocpg"], m["ss_left_push_y_cpg"]))
 want = {}
 for ln, line in enumerate(open(expected_path), 1):
     line = line.split("#")[0].strip()

@@ -9,6 +9,8 @@ the plots; the tests that need exact numbers use the piecewise profiles).
 import json
 import math
 import os
+import tempfile
+import unittest
 
 DT = 0.01
 COLUMNS = ("t_s", "seq", "status", "push_fx_n", "push_fy_n", "push_fz_n",
@@ -136,7 +138,7 @@ DS_NOCPG = [(3.0, 0.05), (3.5, -0.08), (4.2, 0.02), (5.0, 0.004)]
 DS_CPG = [(3.0, 0.06), (3.6, -0.03), (3.8, 0.015), (4.1, -0.002)]
 # CPG double support that fails the claim: back -0.08 (more than half of the paper set's 0.13).
 DS_CPG_BAD = [(3.0, 0.06), (3.6, -0.08), (4.1, 0.0)]
-# The paper set's baseline double support meets the plant's calibration criteria (report.py
+# The paper set's baseline double support meets the plant's calibration criteria (claims.py
 # calibration(): within 30 % of +0.10 / -0.13 rad): forward 0.10, back -0.13, settles at 5.00 s.
 DS_NOCPG_PAPER = [(3.0, 0.10), (3.5, -0.13), (4.2, 0.02), (5.0, 0.004)]
 SS_NOCPG = [(5.0, 0.04), (5.6, -0.09), (6.5, -0.06)]
@@ -159,3 +161,18 @@ def paper_set(sil_dir, ds_cpg_profile=DS_CPG, ss_cpg_touchdown=False, smooth=Fal
     make_run(os.path.join(sil_dir, "ss_left_push_y_cpg"), cpg=True, cpg_peak=0.8,
              profile=SS_CPG, touchdown=ss_cpg_touchdown,
              touchdown_time=6.2 if ss_cpg_touchdown else None, **ss)
+
+
+class PaperSetCase(unittest.TestCase):
+    """A test case with a temporary SIL_DIR, self.sil, holding the paper set (paper_set())
+    unless the class sets PAPER_SET = False; removed after each test."""
+    PAPER_SET = True
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.sil = os.path.join(self.tmp.name, "sil")
+        if self.PAPER_SET:
+            paper_set(self.sil)
+
+    def tearDown(self):
+        self.tmp.cleanup()

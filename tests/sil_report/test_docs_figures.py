@@ -15,7 +15,7 @@ import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-TOOL = os.path.join(ROOT, "sil", "report", "docs_figures.py")
+TOOL = os.path.join(ROOT, "sil", "analysis", "docs-figures")
 
 import numpy as np  # noqa: E402
 import matplotlib  # noqa: E402

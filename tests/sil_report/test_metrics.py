@@ -16,7 +16,7 @@ import synth  # noqa: E402
 from nao_sil.report import metrics  # noqa: E402
 from nao_sil import runfolder  # noqa: E402
 
-METRICS = os.path.join(ROOT, "sil", "report", "metrics.py")
+METRICS = os.path.join(ROOT, "sil", "analysis", "sil-metrics")
 TOL = 1e-9
 
 

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""sil/analysis/nao_sil/report/report.py: claim logic on synthetic paper runs, extra-run table, bad input,
+"""sil/analysis/nao_sil/report/ (report.py, claims.py, strips.py): claim logic on synthetic paper
+runs, extra-run table, bad input,
 and the `make sil-report CLAIMS=1` wiring.
 
 usage: test_report.py [RENDER_BIN]   (with RENDER_BIN one full run renders the strips)
@@ -16,9 +17,9 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
 import synth  # noqa: E402
-from nao_sil.report import report  # noqa: E402
+from nao_sil.report import claims, runs, strips  # noqa: E402
 
-REPORT = os.path.join(ROOT, "sil", "report", "report.py")
+REPORT = os.path.join(ROOT, "sil", "analysis", "sil-report")
 BOX = os.path.join(HERE, "box.xml")
 RENDER = None
 
@@ -46,13 +47,8 @@ def claims_table(md):
     return out
 
 
-class Claims(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.sil = os.path.join(self.tmp.name, "sil")
-
-    def tearDown(self):
-        self.tmp.cleanup()
+class Claims(synth.PaperSetCase):
+    PAPER_SET = False  # each test writes its own
 
     def read_md(self):
         with open(os.path.join(self.sil, "report.md")) as f:
@@ -163,7 +159,7 @@ class Claims(unittest.TestCase):
         def m(swing, settle, fell=False, td=False):
             return {"backward_swing_mag_rad": swing, "settle_time_s": settle, "fell": fell,
                     "swing_foot_touchdown": td}
-        w = report.worse_motion
+        w = claims.worse_motion
         self.assertEqual(w(m(0.010, 0.26), m(0.032, 1.58)), "swing 0.032 > 0.010 rad, settle 1.58 > 0.26 s")
         self.assertEqual(w(m(0.072, 0.80), m(0.076, 0.89)), "")          # within 0.005 rad, 0.10 s
         self.assertIn("settle", w(m(0.05, 0.80), m(0.05, None)))          # never settles
@@ -173,7 +169,7 @@ class Claims(unittest.TestCase):
         self.assertIn("swing", w(m(0.02, 0.9, td=True), m(0.04, 0.9, td=True)))  # both touched down
 
     def test_experiment_key(self):
-        k = report.experiment_key
+        k = runs.experiment_key
         self.assertEqual(k("ds_push_x_cpg", None), "ds_push_x")
         self.assertEqual(k("ds_push_x_nocpg", None), "ds_push_x")
         self.assertEqual(k("ds_push_x_no_cpg", None), "ds_push_x")
@@ -186,7 +182,7 @@ class Claims(unittest.TestCase):
                 "fell_time_s": None, "settle_time_s": 1.75, "forward_lean_time_s": 5.3,
                 "backward_swing_time_s": 5.9, "swing_foot_touchdown": False,
                 "swing_foot_touchdown_time_s": None}
-        t = report.strip_times(base)
+        t = strips.strip_times(base)
         self.assertEqual(t[0], 5.0)
         self.assertIn(5.3, t)
         self.assertIn(5.9, t)
@@ -194,40 +190,40 @@ class Claims(unittest.TestCase):
         self.assertEqual(len(t), 5)
         self.assertEqual(t, sorted(t))
         fall = dict(base, fell=True, fell_time_s=5.6, settle_time_s=None)
-        t = report.strip_times(fall)
+        t = strips.strip_times(fall)
         self.assertEqual(t, [5.0, 5.3, 5.6, 5.85, 6.1])
         # each tile names its event; gap fillers say only whether the push is on
-        ev = report.strip_events(base)
-        self.assertEqual([t for t, _ in ev], report.strip_times(base))
+        ev = strips.strip_events(base)
+        self.assertEqual([t for t, _ in ev], strips.strip_times(base))
         names = dict(ev)
         self.assertEqual(names[5.0], "push start")
         self.assertEqual(names[5.3], "peak lean")
         self.assertEqual(names[5.9], "swing back")
         self.assertEqual(names[8.0], "settled + 1 s")
-        for e in (ev, report.strip_events(dict(base, settle_time_s=None))):
+        for e in (ev, strips.strip_events(dict(base, settle_time_s=None))):
             for _, name in e:
-                self.assertIn(name, report.STRIP_EVENT_NAMES + ("",))
-        self.assertEqual(dict(report.strip_events(fall)),
+                self.assertIn(name, strips.STRIP_EVENT_NAMES + ("",))
+        self.assertEqual(dict(strips.strip_events(fall)),
                          {5.0: "push start", 5.3: "falling", 5.6: "fall", 5.85: "on the floor",
                           6.1: "fall + 0.5 s"})
         td = dict(base, swing_foot_touchdown=True, swing_foot_touchdown_time_s=6.5)
-        self.assertEqual(dict(report.strip_events(td))[6.5], "touchdown")
+        self.assertEqual(dict(strips.strip_events(td))[6.5], "touchdown")
 
     def test_worse(self):
         up = {"fell": False, "swing_foot_touchdown": False}
         down = {"fell": False, "swing_foot_touchdown": True}
         fell = {"fell": True, "swing_foot_touchdown": False}
-        self.assertFalse(report.worse(up, up))
-        self.assertTrue(report.worse(up, fell))
-        self.assertTrue(report.worse(up, down))
-        self.assertFalse(report.worse(fell, fell))
-        self.assertFalse(report.worse(down, up))
+        self.assertFalse(claims.worse(up, up))
+        self.assertTrue(claims.worse(up, fell))
+        self.assertTrue(claims.worse(up, down))
+        self.assertFalse(claims.worse(fell, fell))
+        self.assertFalse(claims.worse(down, up))
 
 
 class Plots(unittest.TestCase):
     def test_until_fall_and_identical(self):
         import numpy as np
-        plots = report._plots()
+        plots = strips.plots()
         t = np.arange(0.0, 1.0, 0.01)
         up = {"fell": False, "fell_time_s": None}
         down = {"fell": True, "fell_time_s": 0.5}
@@ -241,14 +237,7 @@ class Plots(unittest.TestCase):
         self.assertFalse(plots.runs_identical({False: (a, up), True: (a, down)}, ["t_s"]))
 
 
-class BadInput(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.sil = os.path.join(self.tmp.name, "sil")
-        synth.paper_set(self.sil)
-
-    def tearDown(self):
-        self.tmp.cleanup()
+class BadInput(synth.PaperSetCase):
 
     def expect_fail(self, *needles):
         r = run_report(self.sil, "--no-render")
@@ -319,10 +308,10 @@ class WithRendering(unittest.TestCase):
         s peak lean agai")."""
         with tempfile.TemporaryDirectory() as tmp:
             run = synth.make_run(os.path.join(tmp, "run"), profile=[(3.0, 0.1)])
-            for name in report.STRIP_EVENT_NAMES:
+            for name in strips.STRIP_EVENT_NAMES:
                 r = subprocess.run([RENDER, "--model", BOX, "--qpos", os.path.join(run, "qpos.csv"),
                                     "--times", "1", "--labels", "(5) 10.00 s " + name,
-                                    "--width", str(report.STRIP_W), "--height", "120",
+                                    "--width", str(strips.STRIP_W), "--height", "120",
                                     "--out", os.path.join(tmp, "s.png")],
                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                    universal_newlines=True)

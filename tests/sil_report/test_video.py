@@ -14,23 +14,16 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
 import synth  # noqa: E402
-from nao_sil.report import metrics, report, video  # noqa: E402
-from nao_sil import runfolder  # noqa: E402
+from nao_sil.report import metrics, tables, video  # noqa: E402
+from nao_sil import layout, runfolder  # noqa: E402
 
 
 def load(d):
     ticks, m = metrics.load_dir(d)
-    return ticks, m, runfolder.read_run_json(os.path.join(d, "run.json"))
+    return ticks, m, runfolder.read_run_json(layout.in_run(d, layout.RUN_JSON))
 
 
-class Events(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.sil = os.path.join(self.tmp.name, "sil")
-        synth.paper_set(self.sil)
-
-    def tearDown(self):
-        self.tmp.cleanup()
+class Events(synth.PaperSetCase):
 
     def test_single_support_without_cpg(self):
         ticks, m, run = load(os.path.join(self.sil, "ss_left_push_y_nocpg"))
@@ -87,7 +80,7 @@ class Links(unittest.TestCase):
             pair = {c: ("ds_push_x_%s" % ("cpg" if c else "nocpg"),
                         os.path.join(sil, "ds_push_x_%s" % ("cpg" if c else "nocpg"))) + (None, None)
                     for c in (False, True)}
-            self.assertEqual(report.video_links(sil, "ds_push_x", pair), [])
+            self.assertEqual(tables.video_links(sil, "ds_push_x", pair), [])
             vd = os.path.join(sil, "videos")
             os.makedirs(vd)
             for n in ("ds_push_x_side_by_side", "ds_push_x_nocpg", "ds_push_x_cpg"):
@@ -95,7 +88,7 @@ class Links(unittest.TestCase):
             # the CPG run is newer than its video (and than the side-by-side one)
             later = time.time() + 10
             os.utime(os.path.join(sil, "ds_push_x_cpg", "ticks.csv"), (later, later))
-            line = report.video_links(sil, "ds_push_x", pair)[0]
+            line = tables.video_links(sil, "ds_push_x", pair)[0]
             self.assertIn("[without CPG](videos/ds_push_x_nocpg.mp4)", line)
             self.assertNotIn("](videos/ds_push_x_cpg.mp4)", line)
             self.assertNotIn("](videos/ds_push_x_side_by_side.mp4)", line)
@@ -104,13 +97,13 @@ class Links(unittest.TestCase):
             # and the line is then the one a finished set of fresh videos gives
             os.remove(os.path.join(vd, "ds_push_x_cpg.mp4"))
             made = frozenset(("ds_push_x_side_by_side.mp4", "ds_push_x_cpg.mp4"))
-            line = report.video_links(sil, "ds_push_x", pair, made)[0]
+            line = tables.video_links(sil, "ds_push_x", pair, made)[0]
             self.assertNotIn("not linked", line)
             fresh = time.time() + 20
             for n in ("ds_push_x_side_by_side", "ds_push_x_nocpg", "ds_push_x_cpg"):
                 open(os.path.join(vd, n + ".mp4"), "w").close()
                 os.utime(os.path.join(vd, n + ".mp4"), (fresh, fresh))
-            self.assertEqual(report.video_links(sil, "ds_push_x", pair), [line, ""])
+            self.assertEqual(tables.video_links(sil, "ds_push_x", pair), [line, ""])
 
 
 if __name__ == "__main__":

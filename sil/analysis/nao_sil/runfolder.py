@@ -16,7 +16,7 @@ import math
 import os
 import sys
 
-from nao_sil import pyneeds
+from nao_sil import layout, pyneeds
 pyneeds.require("numpy")
 import numpy as np  # noqa: E402
 
@@ -153,7 +153,7 @@ def lookup(data, *paths, default=_MISSING, where=None):
         if ok:
             return node
     if default is _MISSING:
-        raise InputError("%s: missing key '%s'" % (where or "run.json", paths[0]))
+        raise InputError("%s: missing key '%s'" % (where or layout.RUN_JSON, paths[0]))
     return default
 
 

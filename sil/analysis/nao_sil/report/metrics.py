@@ -49,7 +49,7 @@ from nao_sil import pyneeds
 pyneeds.require("numpy")
 import numpy as np  # noqa: E402
 
-from nao_sil import runfolder
+from nao_sil import layout, runfolder
 from nao_sil.runfolder import InputError, lookup, as_bool, as_float_or_none  # noqa: E402
 
 PRE_PUSH_S = 0.5
@@ -127,7 +127,7 @@ def settle_time(t, dev, t_end, tol=SETTLE_TOL_RAD):
     return float(t[last + 1] - t_end)
 
 
-def compute(ticks, run, ticks_path="ticks.csv", run_path="run.json"):
+def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
     t = ticks["t_s"]
     dt = float(np.median(np.diff(t)))
     sc = _scenario(run, run_path)
@@ -344,8 +344,8 @@ def refuse_failed(run, run_dir):
 def load_dir(run_dir, allow_failed=False):
     """(ticks, metrics) of one run folder (RUN_DIR/run.json and RUN_DIR/ticks.csv). A failed
     run (run.json ok: false) is an InputError unless allow_failed."""
-    tp = os.path.join(run_dir, "ticks.csv")
-    rp = os.path.join(run_dir, "run.json")
+    tp = layout.in_run(run_dir, layout.TICKS_CSV)
+    rp = layout.in_run(run_dir, layout.RUN_JSON)
     run = runfolder.read_run_json(rp)
     if not allow_failed:
         refuse_failed(run, run_dir)
@@ -373,7 +373,7 @@ def main(argv=None):
     try:
         if a.run_dir:
             m = compute_dir(a.run_dir, a.allow_failed)
-            out = a.out or os.path.join(a.run_dir, "metrics.json")
+            out = a.out or layout.in_run(a.run_dir, layout.METRICS_JSON)
         elif a.ticks and a.run_json and a.out:
             run = runfolder.read_run_json(a.run_json)
             if not a.allow_failed:

@@ -36,7 +36,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from nao_sil import runfolder
+from nao_sil import layout, runfolder
 from nao_sil.report import metrics as metrics_mod
 
 DPI = 100
@@ -258,10 +258,9 @@ def main(argv=None):
         return 2
     run_dir, out_dir = argv
     try:
-        ticks = runfolder.read_ticks(os.path.join(run_dir, "ticks.csv"))
-        m = metrics_mod.compute(ticks, runfolder.read_run_json(os.path.join(run_dir, "run.json")),
-                                os.path.join(run_dir, "ticks.csv"),
-                                os.path.join(run_dir, "run.json"))
+        tp, rp = layout.in_run(run_dir, layout.TICKS_CSV), layout.in_run(run_dir, layout.RUN_JSON)
+        ticks = runfolder.read_ticks(tp)
+        m = metrics_mod.compute(ticks, runfolder.read_run_json(rp), tp, rp)
     except runfolder.InputError as e:
         print("plots: %s" % e, file=sys.stderr)
         return 2

@@ -25,8 +25,8 @@ import subprocess
 import sys
 
 from nao_sil.report import metrics as metrics_mod
-from nao_sil.report import report
-from nao_sil import runfolder
+from nao_sil import layout, runfolder
+from nao_sil.report.runs import experiment_key
 
 CRF = 23  # x264 quality (lower is better); the robot on a plain floor compresses well
 # Frames per second: 15 shows a 0.25 s push in 4 frames and a fall in 7 or more, for 60 % of
@@ -128,8 +128,8 @@ def _ffmpeg_out(out):
 def render_run(run_dir, out, model, video_bin, t0=None, t1=None, fps=VIDEO_FPS, width=480, height=400,
                title=None):
     ticks, m = metrics_mod.load_dir(run_dir)
-    run = runfolder.read_run_json(os.path.join(run_dir, "run.json"))
-    qpos = os.path.join(run_dir, "qpos.csv")
+    run = runfolder.read_run_json(layout.in_run(run_dir, layout.RUN_JSON))
+    qpos = layout.in_run(run_dir, layout.QPOS_CSV)
     if not os.path.isfile(qpos):
         raise runfolder.InputError("%s: missing (no such file)" % qpos)
     t_end = m["t_end_s"] + m["dt_s"]
@@ -142,7 +142,7 @@ def render_run(run_dir, out, model, video_bin, t0=None, t1=None, fps=VIDEO_FPS, 
         raise runfolder.InputError("no frames at %g fps in %.2f .. %.2f s" % (fps, t0, t1))
     if title is None:
         name = os.path.basename(os.path.normpath(run_dir))
-        title = "%s: %s CPG\n%s" % (report.experiment_key(name, m["scenario"]),
+        title = "%s: %s CPG\n%s" % (experiment_key(name, m["scenario"]),
                                      "with" if m["cpg"] else "without",
                                      "single support on the %s foot" % m["support"]
                                      if m["support"] in ("left", "right") else "double support")

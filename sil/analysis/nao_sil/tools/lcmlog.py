@@ -38,6 +38,7 @@ import sys
 
 import numpy as np
 
+from nao_sil import layout
 from nao_sil.layout import ROOT
 SYNC = 0xEDA1DA01
 _HEADER = struct.Struct(">IqqII")  # sync, event number, timestamp (us), channel len, data len
@@ -89,7 +90,7 @@ def message_types():
 
 def log_path(path):
     """A run folder's run.log.lcm, or the path itself if it is a file."""
-    p = os.path.join(path, "run.log.lcm") if os.path.isdir(path) else path
+    p = layout.in_run(path, layout.RUN_LOG) if os.path.isdir(path) else path
     if not os.path.isfile(p):
         raise LogError("%s: no such file" % p)
     return p

@@ -30,7 +30,7 @@ def run_case(out, plant, mode, duration_s):
     r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, universal_newlines=True)
     if r.returncode != 0:
         sys.exit("sil-bench: %s %s failed: %s" % (plant, mode, r.stderr.strip()))
-    with open(os.path.join(d, "run.json")) as f:
+    with open(layout.in_run(d, layout.RUN_JSON)) as f:
         j = json.load(f)
     n = max(1, j["ticks"])
     w = j["wall_time_s"]

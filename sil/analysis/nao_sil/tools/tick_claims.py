@@ -1,6 +1,6 @@
 """The paper's claims at two controller ticks: the four paper runs of each build (make
 sil-runs at 10 ms into build/sil/, make CTL_TICK_US=12000 sil-runs into build/t12/sil/)
-judged by the report's own claim checks (sil/analysis/nao_sil/report/report.py claims_ds, claims_ss), side by
+judged by the report's own claim checks (sil/analysis/nao_sil/report/claims.py claims_ds, claims_ss), side by
 side with the numbers, into one markdown table (docs/integration.md "The 12 ms build").
 
 usage: tick_claims.py DIR_10MS DIR_12MS OUT.md
@@ -9,8 +9,9 @@ Exit 0 (the table is the result), 2 on usage or a missing run.
 import os
 import sys
 
+from nao_sil import layout
+from nao_sil.report import claims as report_claims
 from nao_sil.report import metrics
-from nao_sil.report import report
 
 RUNS = ("ds_push_x_cpg", "ds_push_x_nocpg", "ss_left_push_y_cpg", "ss_left_push_y_nocpg")
 
@@ -18,11 +19,11 @@ RUNS = ("ds_push_x_cpg", "ds_push_x_nocpg", "ss_left_push_y_cpg", "ss_left_push_
 def claims(d):
     m = {}
     for r in RUNS:
-        if not os.path.isfile(os.path.join(d, r, "ticks.csv")):
+        if not os.path.isfile(layout.in_run(os.path.join(d, r), layout.TICKS_CSV)):
             sys.exit("tick_claims: %s: no run %s (make sil-runs at that tick)" % (d, r))
         m[r] = metrics.compute_dir(os.path.join(d, r))
-    return m, (report.claims_ds(m["ds_push_x_nocpg"], m["ds_push_x_cpg"]) +
-               report.claims_ss(m["ss_left_push_y_nocpg"], m["ss_left_push_y_cpg"]))
+    return m, (report_claims.claims_ds(m["ds_push_x_nocpg"], m["ds_push_x_cpg"]) +
+               report_claims.claims_ss(m["ss_left_push_y_nocpg"], m["ss_left_push_y_cpg"]))
 
 
 def main():
