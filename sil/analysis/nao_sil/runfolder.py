@@ -14,7 +14,6 @@ import csv
 import json
 import math
 import os
-import sys
 
 from nao_sil import layout, pyneeds
 pyneeds.require("numpy")

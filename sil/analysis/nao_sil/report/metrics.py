@@ -42,7 +42,6 @@ written to a temporary file and renamed, so it is never half-written.
 import argparse
 import json
 import math
-import os
 import sys
 
 from nao_sil import pyneeds
@@ -127,12 +126,9 @@ def settle_time(t, dev, t_end, tol=SETTLE_TOL_RAD):
     return float(t[last + 1] - t_end)
 
 
-def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
-    t = ticks["t_s"]
-    dt = float(np.median(np.diff(t)))
-    sc = _scenario(run, run_path)
-    warnings = []
-
+def _push_interval(t, dt, ticks, sc, ticks_path, warnings):
+    """(push start, push end, the ticks with a push force, its magnitude): from run.json's
+    scenario echo when it has one (checked against the logged force), else from the force."""
     fx, fy, fz = ticks["push_fx_n"], ticks["push_fy_n"], ticks["push_fz_n"]
     mag = np.sqrt(fx * fx + fy * fy + fz * fz)
     on = np.nonzero(mag > PUSH_FORCE_EPS_N)[0]
@@ -159,14 +155,23 @@ def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
     else:
         raise InputError("%s: no push: no tick has a non-zero push force and run.json has "
                          "no scenario.push.start_s/duration_s" % ticks_path)
+    return push_start, push_end, on, mag
 
+
+def _pre_push(t, push_start, ticks_path):
+    """The ticks of the PRE_PUSH_S before the push (the reference posture)."""
     if push_start - PRE_PUSH_S < t[0] - 1e-9:
         raise InputError("%s: the log starts at %.3f s, less than %.1f s before the push at "
                          "%.3f s" % (ticks_path, t[0], PRE_PUSH_S, push_start))
     pre = (t >= push_start - PRE_PUSH_S - 1e-9) & (t < push_start - 1e-9)
     if not np.any(pre):
         raise InputError("%s: no tick in the %.1f s before the push" % (ticks_path, PRE_PUSH_S))
+    return pre
 
+
+def _push_direction(ticks, on, mag, ticks_path):
+    """(peak force [x, y, z], unit horizontal direction ux, uy, axis "x" or "y")."""
+    fx, fy, fz = ticks["push_fx_n"], ticks["push_fy_n"], ticks["push_fz_n"]
     if on.size:
         mfx, mfy = float(np.mean(fx[on])), float(np.mean(fy[on]))
         peak = int(on[np.argmax(mag[on])])
@@ -178,7 +183,82 @@ def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
     if h < PUSH_FORCE_EPS_N:
         raise InputError("%s: the push has no horizontal component" % ticks_path)
     ux, uy = mfx / h, mfy / h
-    axis = "x" if abs(ux) >= abs(uy) else "y"
+    return force_peak, ux, uy, "x" if abs(ux) >= abs(uy) else "y"
+
+
+def _outcome(run, run_path):
+    """(fell, fell time, touchdown, touchdown time) as run.json states them."""
+    fell = as_bool(lookup(run, "fell", where=run_path), run_path, "fell")
+    fell_time = as_float_or_none(lookup(run, "fell_time_s", "fell_time", "fall_time_s",
+                                        default=None), run_path, "fell_time_s")
+    td = as_bool(lookup(run, "swing_foot_touchdown", where=run_path), run_path,
+                 "swing_foot_touchdown")
+    td_time = as_float_or_none(lookup(run, "swing_foot_touchdown_time_s",
+                                      "swing_foot_touchdown_time", "touchdown_time_s",
+                                      default=None), run_path, "swing_foot_touchdown_time_s")
+    return fell, fell_time, td, td_time
+
+
+def _support(t, ticks, run, sc, push_start):
+    """The support ("double", "left", "right" or None): the scenario's, else the swing foot's
+    other side, else the controller's support at the push."""
+    support = sc["support"]
+    if support is None:
+        sw = lookup(run, "swing_foot", default=None)
+        support = {"right": "left", "left": "right"}.get(sw)
+    if support is None and "support" in ticks:
+        i = min(_rel_index(t, push_start), t.size - 1)
+        support = runfolder.SUPPORT_NAMES.get(int(ticks["support"][i]), None)
+    return support
+
+
+def _touchdown_from_forces(t, ticks, run, run_path, after, swing_foot, td, warnings):
+    """(touchdown, its time) from the swing foot's force after the push start (None, None in
+    double support); a warning when it disagrees with run.json."""
+    td_n = as_float_or_none(lookup(run, "scenario.bench.touchdown_n", default=None), run_path,
+                            "scenario.bench.touchdown_n")
+    td_n = TOUCHDOWN_FORCE_N if td_n is None else td_n
+    if swing_foot is None:
+        return None, None
+    fzs = ticks["rfoot_fz_n" if swing_foot == "right" else "lfoot_fz_n"]
+    hit = np.nonzero(after & (fzs > td_n))[0]
+    td_forces = bool(hit.size)
+    td_forces_time = float(t[hit[0]]) if hit.size else None
+    if td_forces != td:
+        warnings.append("run.json swing_foot_touchdown=%s but the %s foot force %s "
+                        "%.1f N after the push start" % (
+                            td, swing_foot, "exceeds" if td_forces else "never exceeds",
+                            td_n))
+    return td_forces, td_forces_time
+
+
+def _fall_direction(t, fell, fell_time, ux, uy, dpitch, droll, lean):
+    """With, against or across the push: the lean at the fall; None without a fall time."""
+    if not (fell and fell_time is not None):
+        return None
+    k = min(_rel_index(t, fell_time), t.size - 1)
+    side = uy * dpitch[k] + ux * droll[k]   # lean across the push (sign irrelevant)
+    if abs(lean[k]) >= abs(side):
+        return "with the push" if lean[k] > 0 else "against the push"
+    return "across the push"
+
+
+def _signed_peak(t, a, w=None):
+    """(the value of largest magnitude, its time), over the ticks w (all by default)."""
+    tt = t if w is None else t[w]
+    a = a if w is None else a[w]
+    i = int(np.argmax(np.abs(a)))
+    return float(a[i]), float(tt[i])
+
+
+def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
+    t = ticks["t_s"]
+    dt = float(np.median(np.diff(t)))
+    sc = _scenario(run, run_path)
+    warnings = []
+    push_start, push_end, on, mag = _push_interval(t, dt, ticks, sc, ticks_path, warnings)
+    pre = _pre_push(t, push_start, ticks_path)
+    force_peak, ux, uy, axis = _push_direction(ticks, on, mag, ticks_path)
 
     # Unwrapped: a robot that falls and rolls over crosses roll = +-pi; without this the
     # angle would jump by 2 pi instead of growing.
@@ -191,80 +271,18 @@ def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
     lean = ux * dpitch - uy * droll
     after = t >= push_start - 1e-9
 
-    fell = as_bool(lookup(run, "fell", where=run_path), run_path, "fell")
-    fell_time = as_float_or_none(lookup(run, "fell_time_s", "fell_time", "fall_time_s",
-                                        default=None), run_path, "fell_time_s")
-    td = as_bool(lookup(run, "swing_foot_touchdown", where=run_path), run_path,
-                 "swing_foot_touchdown")
-    td_time = as_float_or_none(lookup(run, "swing_foot_touchdown_time_s",
-                                      "swing_foot_touchdown_time", "touchdown_time_s",
-                                      default=None), run_path, "swing_foot_touchdown_time_s")
-
+    fell, fell_time, td, td_time = _outcome(run, run_path)
     # After a fall the torso angles say nothing about balance (and near pitch = pi/2 the
     # Euler roll flips): the extremes stop at the fall.
     window = after & (t <= fell_time + 1e-9) if (fell and fell_time is not None) else after
     if not np.any(window):
         window = after
 
-    support = sc["support"]
-    if support is None:
-        sw = lookup(run, "swing_foot", default=None)
-        support = {"right": "left", "left": "right"}.get(sw)
-    if support is None and "support" in ticks:
-        i = min(_rel_index(t, push_start), t.size - 1)
-        support = runfolder.SUPPORT_NAMES.get(int(ticks["support"][i]), None)
+    support = _support(t, ticks, run, sc, push_start)
     swing_foot = {"left": "right", "right": "left"}.get(support)
-    td_forces = None
-    td_forces_time = None
-    td_n = as_float_or_none(lookup(run, "scenario.bench.touchdown_n", default=None), run_path,
-                            "scenario.bench.touchdown_n")
-    td_n = TOUCHDOWN_FORCE_N if td_n is None else td_n
-    if swing_foot is not None:
-        fzs = ticks["rfoot_fz_n" if swing_foot == "right" else "lfoot_fz_n"]
-        hit = np.nonzero(after & (fzs > td_n))[0]
-        td_forces = bool(hit.size)
-        td_forces_time = float(t[hit[0]]) if hit.size else None
-        if td_forces != td:
-            warnings.append("run.json swing_foot_touchdown=%s but the %s foot force %s "
-                            "%.1f N after the push start" % (
-                                td, swing_foot, "exceeds" if td_forces else "never exceeds",
-                                td_n))
-
-    fall_dir = None
-    if fell and fell_time is not None:
-        k = min(_rel_index(t, fell_time), t.size - 1)
-        side = uy * dpitch[k] + ux * droll[k]   # lean across the push (sign irrelevant)
-        if abs(lean[k]) >= abs(side):
-            fall_dir = "with the push" if lean[k] > 0 else "against the push"
-        else:
-            fall_dir = "across the push"
-
-    seq = ticks["seq"]
-    seq_gaps = int(np.count_nonzero(np.diff(seq) != 1.0))
-
-    def ext(a, fn):
-        return float(fn(a[window]))
-
-    def signed_peak(a, w=None):
-        tt = t if w is None else t[w]
-        a = a if w is None else a[w]
-        i = int(np.argmax(np.abs(a)))
-        return float(a[i]), float(tt[i])
-
-    cpgx, cpgx_t = signed_peak(ticks["cpg_x"])
-    cpgy, cpgy_t = signed_peak(ticks["cpg_y"])
-    # eq. 13 before the dead zone and the saturation (N), and the saturated feed, from the
-    # push on and up to a fall (after it the contact force means nothing)
-    fcx, _ = signed_peak(ticks["fc_raw_x_n"], window)
-    fcy, _ = signed_peak(ticks["fc_raw_y_n"], window)
-    feedx, _ = signed_peak(ticks["fc_x_n"], window)
-    feedy, _ = signed_peak(ticks["fc_y_n"], window)
-
-    missed = lookup(run, "ticks_missed", "missed_ticks", "lockstep.ticks_missed",
-                    "lockstep.missed_ticks", "lockstep_missed_ticks", default=None)
-    lock_err = lookup(run, "lockstep_errors", "lockstep.errors", "lockstep_error_count",
-                      default=None)
-    rtf = lookup(run, "real_time_factor", "rtf", "timing.real_time_factor", default=None)
+    td_forces, td_forces_time = _touchdown_from_forces(t, ticks, run, run_path, after,
+                                                       swing_foot, td, warnings)
+    fall_dir = _fall_direction(t, fell, fell_time, ux, uy, dpitch, droll, lean)
 
     m = {
         "generated_by": "sil/analysis/nao_sil/report/metrics.py",
@@ -291,6 +309,28 @@ def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
         "swing_foot_touchdown_from_forces_time_s": td_forces_time,
         "pre_push_pitch_rad": pitch0,
         "pre_push_roll_rad": roll0,
+    }
+    m.update(_motion(t, ticks, window, pre, dpitch, droll, lean, fell, push_end))
+    m.update(_bench(ticks, run))
+    m["warnings"] = warnings
+    return m
+
+
+def _motion(t, ticks, window, pre, dpitch, droll, lean, fell, push_end):
+    """The body's motion after the push (up to a fall: window): the angles' extremes, the
+    settle time, the ZMP's range, the CPG output's and the contact force's peaks."""
+    def ext(a, fn):
+        return float(fn(a[window]))
+
+    cpgx, cpgx_t = _signed_peak(t, ticks["cpg_x"])
+    cpgy, cpgy_t = _signed_peak(t, ticks["cpg_y"])
+    # eq. 13 before the dead zone and the saturation (N), and the saturated feed, from the
+    # push on and up to a fall (after it the contact force means nothing)
+    fcx, _ = _signed_peak(t, ticks["fc_raw_x_n"], window)
+    fcy, _ = _signed_peak(t, ticks["fc_raw_y_n"], window)
+    feedx, _ = _signed_peak(t, ticks["fc_x_n"], window)
+    feedy, _ = _signed_peak(t, ticks["fc_y_n"], window)
+    return {
         "pitch_rel_min_rad": ext(dpitch, np.min),
         "pitch_rel_max_rad": ext(dpitch, np.max),
         "roll_rel_min_rad": ext(droll, np.min),
@@ -318,6 +358,19 @@ def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
         "contact_force_peak_y_n": fcy,
         "feed_force_peak_x_n": feedx,
         "feed_force_peak_y_n": feedy,
+    }
+
+
+def _bench(ticks, run):
+    """The bench's side: controller errors, sequence gaps, lockstep and speed (run.json's)."""
+    seq = ticks["seq"]
+    seq_gaps = int(np.count_nonzero(np.diff(seq) != 1.0))
+    missed = lookup(run, "ticks_missed", "missed_ticks", "lockstep.ticks_missed",
+                    "lockstep.missed_ticks", "lockstep_missed_ticks", default=None)
+    lock_err = lookup(run, "lockstep_errors", "lockstep.errors", "lockstep_error_count",
+                      default=None)
+    rtf = lookup(run, "real_time_factor", "rtf", "timing.real_time_factor", default=None)
+    return {
         "status_error_ticks": int(np.count_nonzero(ticks["status"] != 0.0)),
         "seq_gaps": seq_gaps,
         "ticks_missed": missed,
@@ -326,9 +379,7 @@ def compute(ticks, run, ticks_path=layout.TICKS_CSV, run_path=layout.RUN_JSON):
         "timing": lookup(run, "wall_time_s", "timing", default=None),
         "bench_ok": lookup(run, "ok", default=None),
         "bench_error": lookup(run, "error", default=None),
-        "warnings": warnings,
     }
-    return m
 
 
 def refuse_failed(run, run_dir):
