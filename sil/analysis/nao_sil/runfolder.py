@@ -14,9 +14,8 @@ import csv
 import json
 import math
 import os
-import sys
 
-from nao_sil import pyneeds
+from nao_sil import layout, pyneeds
 pyneeds.require("numpy")
 import numpy as np  # noqa: E402
 
@@ -153,7 +152,7 @@ def lookup(data, *paths, default=_MISSING, where=None):
         if ok:
             return node
     if default is _MISSING:
-        raise InputError("%s: missing key '%s'" % (where or "run.json", paths[0]))
+        raise InputError("%s: missing key '%s'" % (where or layout.RUN_JSON, paths[0]))
     return default
 
 
