@@ -46,17 +46,30 @@ typedef struct {
     float sole_inner_m;     /* right one mirrored); R14 support polygon                 */
 } est_params_t;
 
+/* The estimator's state, one small part per step of est_step that has state. */
 typedef struct {
-    bool zmp_valid;                 /* a filtered ZMP exists                           */
-    float zmp_m[CTL_AXES];          /* filtered ZMP, ground frame                      */
+    bool valid;                     /* a filtered ZMP exists                           */
+    float m[CTL_AXES];              /* filtered ZMP, ground frame                      */
+} est_zmp_state_t;
+
+typedef struct {
+    bool prev_valid;                /* prev_m holds the last tick's PoG                */
+    float prev_m[CTL_AXES];
+    float rate_m_s[CTL_AXES];       /* PoG velocity, same low-pass as the ZMP          */
+} est_pog_state_t;
+
+typedef struct {
     uint32_t seen_ticks[CTL_AXES];  /* consecutive ticks with fc != 0 and one sign     */
     int8_t seen_sign[CTL_AXES];     /* sign of that run (0 = none)                     */
+} est_detect_state_t;
+
+typedef struct {
     uint32_t detect_ticks;          /* detect_s in ticks                               */
     float lpf_alpha;                /* dt / (tau + dt)                                 */
     float inv_dt;                   /* 1 / dt                                          */
-    bool pog_prev_valid;            /* pog_prev holds the last tick's PoG              */
-    float pog_prev_m[CTL_AXES];
-    float pog_rate_m_s[CTL_AXES];   /* PoG velocity, same low-pass as the ZMP          */
+    est_zmp_state_t zmp;            /* step 1                                          */
+    est_pog_state_t pog;            /* step 2                                          */
+    est_detect_state_t detect;      /* step 5                                          */
 } est_state_t;
 
 typedef struct {
