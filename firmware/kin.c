@@ -558,57 +558,51 @@ static float leg_detilt(const kin_params_t *p, nao_side_t side, const kin_pose_t
     return -sg * kin_atan2(-v[0], v[1]);
 }
 
-/* Solve one leg for a fixed HipYawPitch q1 (cos cy, sin sy): docs/sources.md §6.3 step 3, with
- * each joint clamped before the next is solved, so the later joints make the best of the
- * clamped ones (the ankle still reaches the sole orientation when a hip joint saturates). */
-static uint32_t leg_solve5(const kin_params_t *p, nao_side_t side, const kin_leg_target_t *t,
-                           float q1, float cy, float sy, float q[NAO_LEG_JOINTS])
+/* One leg's solve in progress: each step reads what the steps before it left. */
+typedef struct {
+    const kin_params_t *p;
+    int j0;             /* the leg's first joint index        */
+    float sg;           /* +1 left, -1 right                   */
+    bool lim;           /* a joint stopped at its limit        */
+    float a[3];         /* ankle, hip frame with the yaw removed */
+    float r3[3];        /* the foot's z axis, same frame       */
+    float w[3];         /* ankle in the leg's pitch plane      */
+    float cb, sb;       /* hip roll b (cos, sin)               */
+    float c4, s4;       /* knee                                */
+    float c3, s3;       /* hip pitch                           */
+} leg_solve_t;
+
+/* Clamp leg joint i (0..5) of the solve to its range; a stop at the limit is noted. */
+static inline int leg_clamp(leg_solve_t *ls, int i, float *q)
 {
-    const float sg = side_sign(side);
-    const int j0 = NAO_LEG_FIRST_JOINT(side);
-    const float l1 = p->thigh_m;
-    const float l2 = p->tibia_m;
-    const float szy = sg * sy; /* Rz(s q1): cos cy, sin s*sy */
-    uint32_t flags = KIN_OK;
-    bool lim = false;
-    int cl;
-    float a[3];
-    float r3[3];
+    const int cl = clamp_angle(q, ls->p->q_min_rad[ls->j0 + i], ls->p->q_max_rad[ls->j0 + i]);
+    ls->lim |= (cl == CLAMP_LIMIT);
+    return cl;
+}
+
+/* a. remove the yaw: a'' = Rz(s q1) at, and the foot's z axis r3 = Rz(s q1) rt e_z */
+static void leg_unyaw(leg_solve_t *ls, const kin_leg_target_t *t, float cy, float sy)
+{
+    const float szy = ls->sg * sy; /* Rz(s q1): cos cy, sin s*sy */
+    ls->a[0] = cy * t->at[0] - szy * t->at[1];
+    ls->a[1] = szy * t->at[0] + cy * t->at[1];
+    ls->a[2] = t->at[2];
+    ls->r3[0] = cy * t->rt[0][2] - szy * t->rt[1][2];
+    ls->r3[1] = szy * t->rt[0][2] + cy * t->rt[1][2];
+    ls->r3[2] = t->rt[2][2];
+}
+
+/* b. hip roll from the ankle direction in the y-z plane; returns q[1].
+ * b is within +-90 deg (cos b > 0) for every in-limit hip roll, so the branch with
+ * cos b = |a_z|/r is taken even when the ankle is above the hip (a_z > 0). */
+static float leg_hip_roll(leg_solve_t *ls)
+{
+    const float *a = ls->a;
+    const float ryz = sqrtf(a[1] * a[1] + a[2] * a[2]);
     float cb;
     float sb;
-    float ryz;
     float b;
-    float w[3];
-    float d2;
-    float ck;
-    float q4;
-    float c4;
-    float s4;
-    float ux;
-    float uz;
-    float cr;
-    float dt;
-    float q3;
-    float n;
-    float c3;
-    float s3;
-    float cf;
-    float sf;
-    float tv[3];
-    float k[3];
-
-    /* a. remove the yaw: a'' = Rz(s q1) at, and the foot's z axis r3 = Rz(s q1) rt e_z */
-    a[0] = cy * t->at[0] - szy * t->at[1];
-    a[1] = szy * t->at[0] + cy * t->at[1];
-    a[2] = t->at[2];
-    r3[0] = cy * t->rt[0][2] - szy * t->rt[1][2];
-    r3[1] = szy * t->rt[0][2] + cy * t->rt[1][2];
-    r3[2] = t->rt[2][2];
-
-    /* b. hip roll from the ankle direction in the y-z plane */
-    /* b is within +-90 deg (cos b > 0) for every in-limit hip roll, so the branch with
-     * cos b = |a_z|/r is taken even when the ankle is above the hip (a_z > 0). */
-    ryz = sqrtf(a[1] * a[1] + a[2] * a[2]);
+    float q;
     if (ryz > 1e-9f) {
         const float sz = (a[2] > 0.0f) ? -1.0f : 1.0f;
         cb = -sz * a[2] / ryz;
@@ -619,68 +613,112 @@ static uint32_t leg_solve5(const kin_params_t *p, nao_side_t side, const kin_leg
         sb = 0.0f;
         b = 0.0f;
     }
-    q[1] = b + sg * KIN_PI_4;
-    cl = clamp_angle(&q[1], p->q_min_rad[j0 + 1], p->q_max_rad[j0 + 1]);
-    if (cl != CLAMP_NONE) {
-        b = q[1] - sg * KIN_PI_4;
+    q = b + ls->sg * KIN_PI_4;
+    if (leg_clamp(ls, 1, &q) != CLAMP_NONE) {
+        b = q - ls->sg * KIN_PI_4;
         kin_sincos(b, &sb, &cb);
     }
-    lim |= (cl == CLAMP_LIMIT);
     /* ankle in the leg's pitch plane: w = Rx(-b) a'' (w_y = 0 unless the roll saturated) */
-    w[0] = a[0];
-    w[1] = cb * a[1] + sb * a[2];
-    w[2] = -sb * a[1] + cb * a[2];
+    ls->w[0] = a[0];
+    ls->w[1] = cb * a[1] + sb * a[2];
+    ls->w[2] = -sb * a[1] + cb * a[2];
+    ls->cb = cb;
+    ls->sb = sb;
+    return q;
+}
 
-    /* c. knee by the law of cosines on the in-plane distance */
-    d2 = w[0] * w[0] + w[2] * w[2];
-    ck = (d2 - l1 * l1 - l2 * l2) / (2.0f * l1 * l2);
+/* c. knee by the law of cosines on the in-plane distance; returns q[3], *flags gets
+ * KIN_UNREACHABLE when the distance is out of reach. */
+static float leg_knee(leg_solve_t *ls, uint32_t *flags)
+{
+    const float l1 = ls->p->thigh_m;
+    const float l2 = ls->p->tibia_m;
+    const float d2 = ls->w[0] * ls->w[0] + ls->w[2] * ls->w[2];
+    float ck = (d2 - l1 * l1 - l2 * l2) / (2.0f * l1 * l2);
+    float q4;
+    float c4;
+    float s4;
     if (d2 > (l1 + l2 + KIN_REACH_TOL_M) * (l1 + l2 + KIN_REACH_TOL_M) ||
         d2 < (l1 - l2) * (l1 - l2)) {
-        flags |= KIN_UNREACHABLE;
+        *flags |= KIN_UNREACHABLE;
     }
     ck = (ck > 1.0f) ? 1.0f : ((ck < -1.0f) ? -1.0f : ck);
     q4 = kin_acos(ck);
     c4 = ck;
     s4 = sqrtf(1.0f - ck * ck);
-    cl = clamp_angle(&q4, p->q_min_rad[j0 + 3], p->q_max_rad[j0 + 3]);
-    if (cl != CLAMP_NONE) {
+    if (leg_clamp(ls, 3, &q4) != CLAMP_NONE) {
         kin_sincos(q4, &s4, &c4);
     }
-    lim |= (cl == CLAMP_LIMIT);
-    q[3] = q4;
+    ls->c4 = c4;
+    ls->s4 = s4;
+    return q4;
+}
 
-    /* d. hip pitch: rotate the thigh+tibia vector u onto w about y */
-    ux = -l2 * s4;
-    uz = -l1 - l2 * c4;
-    cr = uz * w[0] - ux * w[2];
-    dt = ux * w[0] + uz * w[2];
-    q3 = kin_atan2(cr, dt);
-    n = sqrtf(cr * cr + dt * dt);
-    cl = clamp_angle(&q3, p->q_min_rad[j0 + 2], p->q_max_rad[j0 + 2]);
+/* d. hip pitch: rotate the thigh+tibia vector u onto w about y; returns q[2]. */
+static float leg_hip_pitch(leg_solve_t *ls)
+{
+    const float l1 = ls->p->thigh_m;
+    const float l2 = ls->p->tibia_m;
+    const float ux = -l2 * ls->s4;
+    const float uz = -l1 - l2 * ls->c4;
+    const float cr = uz * ls->w[0] - ux * ls->w[2];
+    const float dt = ux * ls->w[0] + uz * ls->w[2];
+    float q3 = kin_atan2(cr, dt);
+    const float n = sqrtf(cr * cr + dt * dt);
+    const int cl = leg_clamp(ls, 2, &q3);
+    float c3;
+    float s3;
     if (cl != CLAMP_NONE || !(n > 1e-12f)) {
         kin_sincos(q3, &s3, &c3);
     } else {
         c3 = dt / n;
         s3 = cr / n;
     }
-    lim |= (cl == CLAMP_LIMIT);
-    q[2] = q3;
+    ls->c3 = c3;
+    ls->s3 = s3;
+    return q3;
+}
 
-    /* e. ankle: k = (Rx(b) Ry(q3 + q4))^T r3 = (sin q5 cos q6, -sin q6, cos q5 cos q6) */
-    cf = c3 * c4 - s3 * s4;
-    sf = s3 * c4 + c3 * s4;
+/* e. ankle: k = (Rx(b) Ry(q3 + q4))^T r3 = (sin q5 cos q6, -sin q6, cos q5 cos q6) */
+static void leg_ankle(leg_solve_t *ls, float q[NAO_LEG_JOINTS])
+{
+    const float *r3 = ls->r3;
+    const float cf = ls->c3 * ls->c4 - ls->s3 * ls->s4;
+    const float sf = ls->s3 * ls->c4 + ls->c3 * ls->s4;
+    float tv[3];
+    float k[3];
     tv[0] = r3[0];
-    tv[1] = cb * r3[1] + sb * r3[2];
-    tv[2] = -sb * r3[1] + cb * r3[2];
+    tv[1] = ls->cb * r3[1] + ls->sb * r3[2];
+    tv[2] = -ls->sb * r3[1] + ls->cb * r3[2];
     k[0] = cf * tv[0] - sf * tv[2];
     k[1] = tv[1];
     k[2] = sf * tv[0] + cf * tv[2];
     q[4] = kin_atan2(k[0], k[2]);
     q[5] = kin_atan2(-k[1], sqrtf(k[0] * k[0] + k[2] * k[2]));
-    lim |= (clamp_angle(&q[4], p->q_min_rad[j0 + 4], p->q_max_rad[j0 + 4]) == CLAMP_LIMIT);
-    lim |= (clamp_angle(&q[5], p->q_min_rad[j0 + 5], p->q_max_rad[j0 + 5]) == CLAMP_LIMIT);
+    (void)leg_clamp(ls, 4, &q[4]);
+    (void)leg_clamp(ls, 5, &q[5]);
+}
+
+/* Solve one leg for a fixed HipYawPitch q1 (cos cy, sin sy): docs/sources.md §6.3 step 3, with
+ * each joint clamped before the next is solved, so the later joints make the best of the
+ * clamped ones (the ankle still reaches the sole orientation when a hip joint saturates):
+ * the steps a-e above, in order. */
+static uint32_t leg_solve5(const kin_params_t *p, nao_side_t side, const kin_leg_target_t *t,
+                           float q1, float cy, float sy, float q[NAO_LEG_JOINTS])
+{
+    leg_solve_t ls;
+    uint32_t flags = KIN_OK;
+    ls.p = p;
+    ls.j0 = NAO_LEG_FIRST_JOINT(side);
+    ls.sg = side_sign(side);
+    ls.lim = false;
+    leg_unyaw(&ls, t, cy, sy);
+    q[1] = leg_hip_roll(&ls);
+    q[3] = leg_knee(&ls, &flags);
+    q[2] = leg_hip_pitch(&ls);
+    leg_ankle(&ls, q);
     q[0] = q1;
-    return flags | (lim ? KIN_LIMITED : KIN_OK);
+    return flags | (ls.lim ? KIN_LIMITED : KIN_OK);
 }
 
 static void leg_neutral(float q[NAO_LEG_JOINTS])
