@@ -180,19 +180,9 @@ static uint8_t side_mode(uint8_t side)
                                             : (uint8_t)CTL_MODE_RIGHT_SUPPORT;
 }
 
-void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
-              uint8_t request, bool mod_rest, seq_out_t *out)
+/* Steady phases: start a transition on request, only with the CPG at rest. */
+static void start_transition(seq_state_t *s, uint8_t request, bool mod_rest)
 {
-    const float h1 = p->stand_height_m;
-    float sgn;
-    float u;
-    uint32_t n = 1u;
-    uint8_t next = s->phase;
-
-    if (s->ticks < UINT32_MAX) {
-        s->ticks++;
-    }
-    /* Steady phases: start a transition on request, only with the CPG at rest. */
     if (s->phase == (uint8_t)SEQ_DOUBLE && mod_rest &&
         (request == (uint8_t)CTL_MODE_LEFT_SUPPORT || request == (uint8_t)CTL_MODE_RIGHT_SUPPORT)) {
         s->phase = (uint8_t)SEQ_SHIFT_OUT;
@@ -203,34 +193,50 @@ void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
         s->phase = (uint8_t)SEQ_LOWER;
         s->ticks = 1u;
     }
+}
 
-    sgn = (s->side == (uint8_t)NAO_SIDE_LEFT) ? 1.0f : -1.0f; /* pelvis toward support */
+/* Where the phase goes once it has lasted `ticks` (next == the phase: it stays). */
+typedef struct {
+    uint8_t next;
+    uint32_t ticks;
+} seq_move_t;
+
+/* The current phase's targets (out), and its move. */
+static seq_move_t phase_targets(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
+                                seq_out_t *out)
+{
+    const float h1 = p->stand_height_m;
+    const float sgn = (s->side == (uint8_t)NAO_SIDE_LEFT) ? 1.0f : -1.0f; /* pelvis toward support */
+    seq_move_t mv;
+    float u;
+    mv.next = s->phase;
+    mv.ticks = 1u;
     out->support = (uint8_t)CTL_MODE_DOUBLE;
     out->admit = false;
     switch (s->phase) {
     case SEQ_STAND_UP:
-        n = s->stand_ticks;
-        u = ramp(p, s->ticks, n);
+        mv.ticks = s->stand_ticks;
+        u = ramp(p, s->ticks, mv.ticks);
         targets(p, kin, p->start_height_m + (h1 - p->start_height_m) * u, p->sole_x_m * u, 0.0f,
                 -1, 0.0f, out);
         /* the stand-up ends once the start offset has faded and the command caught up */
         /* (seq_start_shape runs after this step: the fade completes in this tick when
            start_ticks + 1 reaches blend_ticks, as the nominal does at stand_ticks) */
-        next = (s->started && (s->start_lag || s->start_ticks + 1u < s->blend_ticks))
-                   ? s->phase : (uint8_t)SEQ_DOUBLE;
+        mv.next = (s->started && (s->start_lag || s->start_ticks + 1u < s->blend_ticks))
+                      ? s->phase : (uint8_t)SEQ_DOUBLE;
         break;
     case SEQ_SHIFT_OUT:
-        n = s->shift_ticks;
-        targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m * ramp(p, s->ticks, n), -1, 0.0f,
-                out);
-        next = (uint8_t)SEQ_LIFT;
+        mv.ticks = s->shift_ticks;
+        targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m * ramp(p, s->ticks, mv.ticks), -1,
+                0.0f, out);
+        mv.next = (uint8_t)SEQ_LIFT;
         break;
     case SEQ_LIFT:
-        n = s->lift_ticks;
+        mv.ticks = s->lift_ticks;
         targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m, 1 - (int)s->side,
-                p->lift_m * ramp(p, s->ticks, n), out);
+                p->lift_m * ramp(p, s->ticks, mv.ticks), out);
         out->support = side_mode(s->side);
-        next = (uint8_t)SEQ_SINGLE;
+        mv.next = (uint8_t)SEQ_SINGLE;
         break;
     case SEQ_SINGLE:
         targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m, 1 - (int)s->side, p->lift_m, out);
@@ -238,17 +244,17 @@ void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
         out->admit = (s->ticks >= s->settle_ticks);
         break;
     case SEQ_LOWER:
-        n = s->lift_ticks;
+        mv.ticks = s->lift_ticks;
         targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m, 1 - (int)s->side,
-                p->lift_m * (1.0f - ramp(p, s->ticks, n)), out);
+                p->lift_m * (1.0f - ramp(p, s->ticks, mv.ticks)), out);
         out->support = side_mode(s->side);
-        next = (uint8_t)SEQ_SHIFT_BACK;
+        mv.next = (uint8_t)SEQ_SHIFT_BACK;
         break;
     case SEQ_SHIFT_BACK:
-        n = s->shift_ticks;
-        targets(p, kin, h1, p->sole_x_m, sgn * p->shift_y_m * (1.0f - ramp(p, s->ticks, n)), -1,
-                0.0f, out);
-        next = (uint8_t)SEQ_DOUBLE;
+        mv.ticks = s->shift_ticks;
+        targets(p, kin, h1, p->sole_x_m,
+                sgn * p->shift_y_m * (1.0f - ramp(p, s->ticks, mv.ticks)), -1, 0.0f, out);
+        mv.next = (uint8_t)SEQ_DOUBLE;
         break;
     default: /* SEQ_DOUBLE (and any corrupted value: fall back to the stance) */
         s->phase = (uint8_t)SEQ_DOUBLE;
@@ -256,8 +262,20 @@ void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
         out->admit = (s->ticks >= s->settle_ticks);
         break;
     }
-    if (next != s->phase && s->ticks >= n) {
-        s->phase = next;
+    return mv;
+}
+
+void seq_step(const seq_params_t *p, const kin_params_t *kin, seq_state_t *s,
+              uint8_t request, bool mod_rest, seq_out_t *out)
+{
+    seq_move_t mv;
+    if (s->ticks < UINT32_MAX) {
+        s->ticks++;
+    }
+    start_transition(s, request, mod_rest);
+    mv = phase_targets(p, kin, s, out);
+    if (mv.next != s->phase && s->ticks >= mv.ticks) {
+        s->phase = mv.next;
         s->ticks = 0u;
     }
 }
