@@ -22,107 +22,111 @@ static int fail(char *err, int err_len, const char *path, const char *what, cons
     return -1;
 }
 
-int nao_sim_open(nao_sim_t *s, const char *scene_xml_path, char *err, int err_len)
+/* The first problem nao_sim_open finds in a scene: what, and the name it concerns. */
+typedef struct {
+    const char *what;
+    const char *name;
+} sim_bad_t;
+
+static int bad_model(sim_bad_t *b, const char *what, const char *name)
 {
-    char mjerr[1000] = "";
-    memset(s, 0, sizeof(*s));
-    s->m = mj_loadXML(scene_xml_path, NULL, mjerr, (int)sizeof(mjerr));
-    if (!s->m) {
-        return fail(err, err_len, scene_xml_path, "MuJoCo could not load the model:", mjerr);
-    }
-    const char *bad_what = NULL;
-    const char *bad_name = NULL;
-    for (int j = 0; j < NAO_JOINT_COUNT && !bad_what; j++) {
+    b->what = what;
+    b->name = name;
+    return -1;
+}
+
+/* Every joint a hinge, every one but RHipYawPitch (coupled to LHipYawPitch) with an
+ * actuator of its name on it. */
+static int find_joints(nao_sim_t *s, sim_bad_t *b)
+{
+    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
         s->joint_id[j] = mj_name2id(s->m, mjOBJ_JOINT, k_joint_names[j]);
-        if (s->joint_id[j] < 0 || s->m->jnt_type[s->joint_id[j]] != mjJNT_HINGE) {
-            bad_what = "missing hinge joint";
-            bad_name = k_joint_names[j];
-            break;
-        }
+        if (s->joint_id[j] < 0 || s->m->jnt_type[s->joint_id[j]] != mjJNT_HINGE)
+            return bad_model(b, "missing hinge joint", k_joint_names[j]);
         if (j == NAO_R_HIP_YAW_PITCH) {
             s->actuator_id[j] = -1;
             continue;
         }
         s->actuator_id[j] = mj_name2id(s->m, mjOBJ_ACTUATOR, k_joint_names[j]);
-        if (s->actuator_id[j] < 0 || s->m->actuator_trnid[2 * s->actuator_id[j]] != s->joint_id[j]) {
-            bad_what = "missing actuator (on the joint of the same name)";
-            bad_name = k_joint_names[j];
-        }
+        if (s->actuator_id[j] < 0 || s->m->actuator_trnid[2 * s->actuator_id[j]] != s->joint_id[j])
+            return bad_model(b, "missing actuator (on the joint of the same name)", k_joint_names[j]);
     }
-    if (!bad_what) {
-        s->torso_body = mj_name2id(s->m, mjOBJ_BODY, "torso");
-        if (s->torso_body < 0) {
-            bad_what = "missing body";
-            bad_name = "torso";
-        }
-    }
-    for (int k = 0; k < NAO_SIDE_COUNT && !bad_what; k++) {
+    return 0;
+}
+
+/* The torso, each foot's body and sole site, the FSR sites on their foot. */
+static int find_bodies(nao_sim_t *s, sim_bad_t *b)
+{
+    s->torso_body = mj_name2id(s->m, mjOBJ_BODY, "torso");
+    if (s->torso_body < 0) return bad_model(b, "missing body", "torso");
+    for (int k = 0; k < NAO_SIDE_COUNT; k++) {
         s->foot_body[k] = mj_name2id(s->m, mjOBJ_BODY, k_foot_body[k]);
         s->sole_site[k] = mj_name2id(s->m, mjOBJ_SITE, k_sole_site[k]);
-        if (s->foot_body[k] < 0) {
-            bad_what = "missing body";
-            bad_name = k_foot_body[k];
-        } else if (s->sole_site[k] < 0) {
-            bad_what = "missing site";
-            bad_name = k_sole_site[k];
-        }
+        if (s->foot_body[k] < 0) return bad_model(b, "missing body", k_foot_body[k]);
+        if (s->sole_site[k] < 0) return bad_model(b, "missing site", k_sole_site[k]);
     }
-    for (int i = 0; i < NAO_FSR_COUNT && !bad_what; i++) {
+    for (int i = 0; i < NAO_FSR_COUNT; i++) {
         int id = s->fsr_site[i] = mj_name2id(s->m, mjOBJ_SITE, k_fsr_names[i]);
         int side = i < NAO_FSR_PER_FOOT ? NAO_SIDE_LEFT : NAO_SIDE_RIGHT;
-        if (id < 0 || s->m->site_bodyid[id] != s->foot_body[side]) {
-            bad_what = "missing FSR site on its foot body";
-            bad_name = k_fsr_names[i];
-        }
+        if (id < 0 || s->m->site_bodyid[id] != s->foot_body[side])
+            return bad_model(b, "missing FSR site on its foot body", k_fsr_names[i]);
     }
-    if (!bad_what) {
-        s->imu_site = mj_name2id(s->m, mjOBJ_SITE, "imu");
-        int acc = mj_name2id(s->m, mjOBJ_SENSOR, "imu_acc");
-        int gyro = mj_name2id(s->m, mjOBJ_SENSOR, "imu_gyro");
-        s->floor_geom = mj_name2id(s->m, mjOBJ_GEOM, "floor");
-        if (s->imu_site < 0) {
-            bad_what = "missing site";
-            bad_name = "imu";
-        } else if (acc < 0 || s->m->sensor_type[acc] != mjSENS_ACCELEROMETER) {
-            bad_what = "missing accelerometer sensor";
-            bad_name = "imu_acc";
-        } else if (gyro < 0 || s->m->sensor_type[gyro] != mjSENS_GYRO) {
-            bad_what = "missing gyro sensor";
-            bad_name = "imu_gyro";
-        } else if (s->floor_geom < 0) {
-            bad_what = "missing geom";
-            bad_name = "floor";
-        } else {
-            s->acc_adr = s->m->sensor_adr[acc];
-            s->gyro_adr = s->m->sensor_adr[gyro];
-        }
-    }
-    if (!bad_what) {
-        double n = NAO_SIM_TICK_S / s->m->opt.timestep;
-        s->steps_per_tick = (int)lround(n);
-        if (s->steps_per_tick < 1 || fabs(n - (double)s->steps_per_tick) > 1e-9) {
-            bad_what = "option timestep does not divide the 10 ms control tick";
-        }
-    }
-    if (!bad_what && (s->m->nq > NAO_SIM_MAX_NQ || s->m->nv > NAO_SIM_MAX_NV)) {
-        bad_what = "more degrees of freedom than NAO_SIM_MAX_NQ / NAO_SIM_MAX_NV";
-    }
-    if (!bad_what && (mj_name2id(s->m, mjOBJ_KEY, "straight") < 0 ||
-                      mj_name2id(s->m, mjOBJ_KEY, "stance") < 0)) {
-        bad_what = "missing keyframe \"straight\" or \"stance\"";
-    }
-    if (!bad_what && (s->m->nuserdata < s->m->nu || s->m->nuser_actuator < 1)) {
-        bad_what = "size nuserdata must be >= the actuator count and nuser_actuator >= 1";
-    }
-    for (int a = 0; a < s->m->nu && !bad_what; a++) {
+    return 0;
+}
+
+/* The IMU site with its accelerometer and gyro, and the floor. */
+static int find_imu(nao_sim_t *s, sim_bad_t *b)
+{
+    s->imu_site = mj_name2id(s->m, mjOBJ_SITE, "imu");
+    int acc = mj_name2id(s->m, mjOBJ_SENSOR, "imu_acc");
+    int gyro = mj_name2id(s->m, mjOBJ_SENSOR, "imu_gyro");
+    s->floor_geom = mj_name2id(s->m, mjOBJ_GEOM, "floor");
+    if (s->imu_site < 0) return bad_model(b, "missing site", "imu");
+    if (acc < 0 || s->m->sensor_type[acc] != mjSENS_ACCELEROMETER)
+        return bad_model(b, "missing accelerometer sensor", "imu_acc");
+    if (gyro < 0 || s->m->sensor_type[gyro] != mjSENS_GYRO)
+        return bad_model(b, "missing gyro sensor", "imu_gyro");
+    if (s->floor_geom < 0) return bad_model(b, "missing geom", "floor");
+    s->acc_adr = s->m->sensor_adr[acc];
+    s->gyro_adr = s->m->sensor_adr[gyro];
+    return 0;
+}
+
+/* The step, the sizes, the keyframes and the actuators' numbers the wrapper relies on. */
+static int check_model(nao_sim_t *s, sim_bad_t *b)
+{
+    double n = NAO_SIM_TICK_S / s->m->opt.timestep;
+    s->steps_per_tick = (int)lround(n);
+    if (s->steps_per_tick < 1 || fabs(n - (double)s->steps_per_tick) > 1e-9)
+        return bad_model(b, "option timestep does not divide the 10 ms control tick", NULL);
+    if (s->m->nq > NAO_SIM_MAX_NQ || s->m->nv > NAO_SIM_MAX_NV)
+        return bad_model(b, "more degrees of freedom than NAO_SIM_MAX_NQ / NAO_SIM_MAX_NV", NULL);
+    if (mj_name2id(s->m, mjOBJ_KEY, "straight") < 0 || mj_name2id(s->m, mjOBJ_KEY, "stance") < 0)
+        return bad_model(b, "missing keyframe \"straight\" or \"stance\"", NULL);
+    if (s->m->nuserdata < s->m->nu || s->m->nuser_actuator < 1)
+        return bad_model(b, "size nuserdata must be >= the actuator count and nuser_actuator >= 1",
+                         NULL);
+    for (int a = 0; a < s->m->nu; a++) {
         if (!(s->m->actuator_user[a * s->m->nuser_actuator] > 0.0) ||
-            !(s->m->actuator_gainprm[a * mjNGAIN] > 0.0)) {
-            bad_what = "actuator needs gainprm (kp) > 0 and user (stall torque, N m) > 0:";
-            bad_name = mj_id2name(s->m, mjOBJ_ACTUATOR, a);
-        }
+            !(s->m->actuator_gainprm[a * mjNGAIN] > 0.0))
+            return bad_model(b, "actuator needs gainprm (kp) > 0 and user (stall torque, N m) > 0:",
+                             mj_id2name(s->m, mjOBJ_ACTUATOR, a));
     }
-    if (bad_what) {
-        fail(err, err_len, scene_xml_path, bad_what, bad_name);
+    return 0;
+}
+
+int nao_sim_open(nao_sim_t *s, const char *scene_xml_path, char *err, int err_len)
+{
+    char mjerr[1000] = "";
+    sim_bad_t b = {NULL, NULL};
+    memset(s, 0, sizeof(*s));
+    s->m = mj_loadXML(scene_xml_path, NULL, mjerr, (int)sizeof(mjerr));
+    if (!s->m) {
+        return fail(err, err_len, scene_xml_path, "MuJoCo could not load the model:", mjerr);
+    }
+    if (find_joints(s, &b) != 0 || find_bodies(s, &b) != 0 || find_imu(s, &b) != 0 ||
+        check_model(s, &b) != 0) {
+        fail(err, err_len, scene_xml_path, b.what, b.name);
         mj_deleteModel(s->m);
         s->m = NULL;
         return -1;
@@ -236,9 +240,18 @@ static void ref_set_plant(nao_sim_t *s, const nao_plant_t *p)
     }
 }
 
-int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len)
+/* The profile's own step, or the plant's timestep_s. */
+static double plant_step_s(const nao_plant_t *p)
 {
-    mjModel *m = s->m;
+    return p->timestep_s > 0.0 ? p->timestep_s
+                               : (p->servo == NAO_SERVO_REFERENCE ? ref_default_step_s()
+                                  : p->servo == NAO_SERVO_WEBOTS ? NAO_WEBOTS_STEP_S : NAO_MOTOR_STEP_S);
+}
+
+/* What is wrong with plant p for this model (NULL: nothing); sole_geom: the sole boxes. */
+static const char *plant_check(const nao_sim_t *s, const nao_plant_t *p, int sole_geom[NAO_SIDE_COUNT])
+{
+    const mjModel *m = s->m;
     const char *bad = NULL;
     if ((int)p->servo < 0 || p->servo >= NAO_SERVO_COUNT) bad = "servo profile unknown";
     else if ((int)p->sole < 0 || p->sole >= NAO_SOLE_COUNT) bad = "sole unknown";
@@ -260,52 +273,55 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
               "pid_d_scale or contact_damping_scale";
     else if (p->servo == NAO_SERVO_REFERENCE && p->sole != NAO_SOLE_WEBOTS)
         bad = "the reference profile stands on Nao.proto's foot box (sole webots)";
-    double dt = p->timestep_s > 0.0 ? p->timestep_s
-                                   : (p->servo == NAO_SERVO_REFERENCE ? ref_default_step_s()
-                                      : p->servo == NAO_SERVO_WEBOTS ? NAO_WEBOTS_STEP_S : NAO_MOTOR_STEP_S);
+    double dt = plant_step_s(p);
     double n = NAO_SIM_TICK_S / dt;
     if (!bad && fabs(n - (double)lround(n)) > 1e-6) bad = "timestep_s must divide the controller's tick";
     double np = NAO_REF_STEP_S / dt;
     if (!bad && p->servo == NAO_SERVO_REFERENCE && fabs(np - (double)lround(np)) > 1e-6)
         bad = "timestep_s must divide the reference world's 10 ms step too";
     if (!bad && s->plant_set) bad = "already set (nao_sim_set_plant edits the XML's values once)";
-    int sole_geom[NAO_SIDE_COUNT];
     for (int side = 0; side < NAO_SIDE_COUNT; side++) {
         sole_geom[side] = mj_name2id(m, mjOBJ_GEOM, side == NAO_SIDE_LEFT ? "l_sole_box" : "r_sole_box");
         if (!bad && p->sole == NAO_SOLE_WEBOTS &&
             (sole_geom[side] < 0 || m->geom_type[sole_geom[side]] != mjGEOM_BOX))
             bad = "no sole box geom (l_sole_box, r_sole_box) for the webots sole";
     }
-    if (bad) {
-        if (err && err_len > 0) snprintf(err, (size_t)err_len, "plant: %s", bad);
-        return -1;
-    }
-    s->plant = *p;
-    s->plant_set = 1;
-    m->opt.timestep = dt;
-    s->steps_per_tick = (int)lround(n);
-    s->steps_per_pid = (int)lround(NAO_REF_STEP_S / dt);
+    return bad;
+}
+
+/* The motor plant: the XML's actuators, scaled. */
+static void motor_set_plant(nao_sim_t *s, const nao_plant_t *p)
+{
+    mjModel *m = s->m;
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
         int a = s->actuator_id[j];
         if (a < 0) continue;
         double *g = m->actuator_gainprm + a * mjNGAIN, *b = m->actuator_biasprm + a * mjNBIAS;
         double *fr = m->actuator_forcerange + 2 * a;
         double *stall = m->actuator_user + a * m->nuser_actuator;
-        if (p->servo == NAO_SERVO_MOTOR) {
-            g[0] *= p->stiffness_scale;
-            b[1] *= p->stiffness_scale;
-            b[2] *= p->damping_scale;
-            *stall *= p->torque_scale;
-            fr[0] *= p->torque_scale;
-            fr[1] *= p->torque_scale;
-            continue;
-        }
-        if (p->servo == NAO_SERVO_REFERENCE) continue; /* ref_set_plant, below */
-        /* Webots: tau = clamp(kv (v* - qdot), +-maxTorque), v* = clamp(P (target - q),
-         * +-maxVelocity), computed by nao_sim_servo_update every step and applied as the
-         * actuator's force (ctrl = force, no bias, no MuJoCo clamp: the clamp is ours).
-         * The loop's damping is integrated implicitly through the armature h kv (docs/model.md
-         * "Webots' law in MuJoCo"). No joint friction (Webots' default). */
+        g[0] *= p->stiffness_scale;
+        b[1] *= p->stiffness_scale;
+        b[2] *= p->damping_scale;
+        *stall *= p->torque_scale;
+        fr[0] *= p->torque_scale;
+        fr[1] *= p->torque_scale;
+    }
+}
+
+/* Webots: tau = clamp(kv (v* - qdot), +-maxTorque), v* = clamp(P (target - q),
+ * +-maxVelocity), computed by nao_sim_servo_update every step and applied as the
+ * actuator's force (ctrl = force, no bias, no MuJoCo clamp: the clamp is ours).
+ * The loop's damping is integrated implicitly through the armature h kv (docs/model.md
+ * "Webots' law in MuJoCo"). No joint friction (Webots' default). */
+static void webots_set_plant(nao_sim_t *s, const nao_plant_t *p)
+{
+    mjModel *m = s->m;
+    for (int j = 0; j < NAO_JOINT_COUNT; j++) {
+        int a = s->actuator_id[j];
+        if (a < 0) continue;
+        double *g = m->actuator_gainprm + a * mjNGAIN, *b = m->actuator_biasprm + a * mjNBIAS;
+        double *fr = m->actuator_forcerange + 2 * a;
+        double *stall = m->actuator_user + a * m->nuser_actuator;
         int dof = m->jnt_dofadr[s->joint_id[j]];
         double tau = k_wb_tau[j] > 0.0 ? k_wb_tau[j] : fr[1];
         s->servo_p[j] = WB_P_PER_S * p->stiffness_scale;
@@ -319,22 +335,43 @@ int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len
         s->servo_armature[j] = m->dof_armature[dof];
         m->dof_frictionloss[dof] = 0.0;
     }
+    m->opt.integrator = mjINT_EULER;
+    m->dof_frictionloss[m->jnt_dofadr[s->joint_id[NAO_R_HIP_YAW_PITCH]]] = 0.0;
+}
+
+/* Nao.proto's foot collision box on both soles. */
+static void webots_soles(nao_sim_t *s, const int sole_geom[NAO_SIDE_COUNT])
+{
+    mjModel *m = s->m;
+    for (int side = 0; side < NAO_SIDE_COUNT; side++) {
+        int g = sole_geom[side];
+        double *sz = m->geom_size + 3 * g, *pos = m->geom_pos + 3 * g;
+        sz[0] = WB_SOLE_HX;
+        sz[1] = WB_SOLE_HY;
+        pos[0] = WB_SOLE_CX;
+        pos[1] = side == NAO_SIDE_LEFT ? WB_SOLE_CY_LEFT : -WB_SOLE_CY_LEFT;
+        m->geom_rbound[g] = sqrt(sz[0] * sz[0] + sz[1] * sz[1] + sz[2] * sz[2]);
+    }
+}
+
+int nao_sim_set_plant(nao_sim_t *s, const nao_plant_t *p, char *err, int err_len)
+{
+    int sole_geom[NAO_SIDE_COUNT];
+    const char *bad = plant_check(s, p, sole_geom);
+    if (bad) {
+        if (err && err_len > 0) snprintf(err, (size_t)err_len, "plant: %s", bad);
+        return -1;
+    }
+    const double dt = plant_step_s(p);
+    s->plant = *p;
+    s->plant_set = 1;
+    s->m->opt.timestep = dt;
+    s->steps_per_tick = (int)lround(NAO_SIM_TICK_S / dt);
+    s->steps_per_pid = (int)lround(NAO_REF_STEP_S / dt);
+    if (p->servo == NAO_SERVO_MOTOR) motor_set_plant(s, p);
     if (p->servo == NAO_SERVO_REFERENCE) ref_set_plant(s, p);
-    if (p->servo == NAO_SERVO_WEBOTS) {
-        m->opt.integrator = mjINT_EULER;
-        m->dof_frictionloss[m->jnt_dofadr[s->joint_id[NAO_R_HIP_YAW_PITCH]]] = 0.0;
-    }
-    if (p->sole == NAO_SOLE_WEBOTS) {
-        for (int side = 0; side < NAO_SIDE_COUNT; side++) {
-            int g = sole_geom[side];
-            double *sz = m->geom_size + 3 * g, *pos = m->geom_pos + 3 * g;
-            sz[0] = WB_SOLE_HX;
-            sz[1] = WB_SOLE_HY;
-            pos[0] = WB_SOLE_CX;
-            pos[1] = side == NAO_SIDE_LEFT ? WB_SOLE_CY_LEFT : -WB_SOLE_CY_LEFT;
-            m->geom_rbound[g] = sqrt(sz[0] * sz[0] + sz[1] * sz[1] + sz[2] * sz[2]);
-        }
-    }
+    if (p->servo == NAO_SERVO_WEBOTS) webots_set_plant(s, p);
+    if (p->sole == NAO_SOLE_WEBOTS) webots_soles(s, sole_geom);
     nao_sim_reset(s);
     return 0;
 }
