@@ -400,6 +400,111 @@ static void summary(prog_t *p)
              (double)p->lat.max_ns * 1e-3, (unsigned long long)p->lat.n, lola_phase_name(p->safety.phase));
 }
 
+/* Signals, "stop" and the ramp-down: -1 to go on, else the exit code. */
+static int check_stop(prog_t *p)
+{
+    if (g_signals > 0) p->stop_requested = true;
+    if (g_signals > 1 && p->safety.phase != LOLA_PHASE_DONE && p->safety.phase != LOLA_PHASE_LIMP) {
+        /* a second signal: no ramp, stiffness 0 now */
+        lola_actuator_t a;
+        lola_safety_timeout(&p->safety, &a);
+        (void)send_actuator(p, &a);
+        logq_put(false, "second signal: stiffness 0 now");
+        return 3;
+    }
+    if (p->stop_requested && (p->safety.phase == LOLA_PHASE_RAMP_UP || p->safety.phase == LOLA_PHASE_RUN)) {
+        lola_safety_stop(&p->safety);
+        logq_put(true, "stop: ramping the stiffness down over %.2f s", (double)p->cfg.ramp_down_s);
+        note_phase(p);
+    }
+    if (p->stop_requested && (p->dry_run || p->safety.phase == LOLA_PHASE_DONE)) return 0;
+    if (p->stop_requested && p->safety.phase == LOLA_PHASE_LIMP) return 3;
+    return -1;
+}
+
+/* Everything LoLA's socket holds now into the receiver; *t_recv: when the last byte came.
+ * -1 to go on, else the exit code (LoLA closed the socket). */
+static int read_socket(prog_t *p, int64_t *t_recv)
+{
+    *t_recv = now_ns();
+    for (;;) {
+        size_t room;
+        ssize_t k;
+        int64_t t = now_ns();
+        while ((room = lola_rx_prepare(&p->rx, t)) == 0) {
+        }
+        k = recv(p->fd, p->rx.buf + p->rx.len, room, MSG_DONTWAIT);
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return -1;
+        if (k <= 0) {
+            logq_put(false, "LoLA closed the socket%s%s", k < 0 ? ": " : "", k < 0 ? strerror(errno) : "");
+            return p->safety.phase == LOLA_PHASE_LIMP ? 3 : 1;
+        }
+        *t_recv = now_ns();
+        lola_rx_commit(&p->rx, (size_t)k, *t_recv);
+    }
+}
+
+/* What one read's bytes made: the valid packets (the newest kept) and the bad pieces. */
+typedef struct {
+    uint32_t n_valid;
+    int bad;
+    lola_sensor_t newest;
+} burst_t;
+
+/* Decode the packets of one read; `shorts`: the receiver's short count before it. */
+static void decode_burst(prog_t *p, uint64_t shorts, burst_t *b)
+{
+    lola_verdict_t first_bad = LOLA_OK;
+    const char *first_key = NULL;
+    b->n_valid = 0;
+    b->bad = (int)(p->rx.short_dropped - shorts);
+    if (b->bad > 0) logq_put(false, "packet %u rejected: short (the rest never came)", (unsigned)(p->seq + 1u));
+    for (;;) {
+        lola_sensor_t s;
+        lola_decode_info_t info;
+        lola_verdict_t v = lola_rx_next(&p->rx, &p->zone, &s, &info);
+        if (v == LOLA_INCOMPLETE) break;
+        if (v == LOLA_OK) {
+            b->newest = s;
+            b->n_valid++;
+        } else {
+            if (first_bad == LOLA_OK) {
+                first_bad = v;
+                first_key = info.key;
+            }
+            b->bad++;
+        }
+    }
+    if (first_bad != LOLA_OK) /* one line per read, however many pieces the bytes made */
+        logq_put(false, "packet %u rejected: %s%s%s%s", (unsigned)(p->seq + 1u), lola_verdict_name(first_bad),
+                 first_key ? ": " : "", first_key ? first_key : "",
+                 b->bad > 1 ? " (and more pieces of the same bytes)" : "");
+}
+
+/* Answer one read that held packets or bad bytes: 0, or -1 if LoLA's socket failed. */
+static int answer_burst(prog_t *p, const burst_t *b, int64_t t_recv)
+{
+    /* the controller's seq: one per valid packet, one for the rejected bytes of this read
+     * (LoLA writes one packet per cycle), so the next valid packet reports the gap */
+    const uint32_t advance = b->n_valid + (b->bad > 0 ? 1u : 0u);
+    p->seq = p->have_seq ? p->seq + advance : advance - 1u;
+    p->have_seq = true;
+    if (b->n_valid > 1) p->stale += b->n_valid - 1; /* more than one in one read: answer the newest */
+    if (b->n_valid > 0) {
+        if (b->bad > 0) p->bad_ticks++;
+        return handle_packet(p, &b->newest, t_recv);
+    }
+    {
+        lola_actuator_t a;
+        p->bad_ticks++;
+        if (lola_safety_bad_packet(&p->safety, &a) && send_actuator(p, &a) != 0) return -1;
+        lat_add(&p->lat, now_ns() - t_recv);
+        note_phase(p);
+    }
+    return 0;
+}
+
 static int run(prog_t *p)
 {
     int64_t last_packet = now_ns();
@@ -408,29 +513,12 @@ static int run(prog_t *p)
     for (;;) {
         struct pollfd pf[2] = {{p->fd, POLLIN, 0}, {p->ctl_fd, POLLIN, 0}};
         int64_t left;
-        int rc, burst_bad = 0;
-        uint32_t n_valid = 0, advance;
-        uint64_t shorts = p->rx.short_dropped;
-        lola_verdict_t first_bad = LOLA_OK;
-        const char *first_key = NULL;
-        lola_sensor_t s, newest;
+        int rc;
+        const uint64_t shorts = p->rx.short_dropped;
+        burst_t b;
         int64_t t_recv = 0;
-        if (g_signals > 0) p->stop_requested = true;
-        if (g_signals > 1 && p->safety.phase != LOLA_PHASE_DONE && p->safety.phase != LOLA_PHASE_LIMP) {
-            /* a second signal: no ramp, stiffness 0 now */
-            lola_actuator_t a;
-            lola_safety_timeout(&p->safety, &a);
-            (void)send_actuator(p, &a);
-            logq_put(false, "second signal: stiffness 0 now");
-            return 3;
-        }
-        if (p->stop_requested && (p->safety.phase == LOLA_PHASE_RAMP_UP || p->safety.phase == LOLA_PHASE_RUN)) {
-            lola_safety_stop(&p->safety);
-            logq_put(true, "stop: ramping the stiffness down over %.2f s", (double)p->cfg.ramp_down_s);
-            note_phase(p);
-        }
-        if (p->stop_requested && (p->dry_run || p->safety.phase == LOLA_PHASE_DONE)) return 0;
-        if (p->stop_requested && p->safety.phase == LOLA_PHASE_LIMP) return 3;
+        rc = check_stop(p);
+        if (rc >= 0) return rc;
         left = last_packet + timeout_ns - now_ns();
         if (left <= 0 && !timed_out) {
             lola_actuator_t a;
@@ -447,75 +535,21 @@ static int run(prog_t *p)
         }
         if (p->ctl_fd >= 0 && (pf[1].revents & POLLIN)) read_control(p);
         if (!(pf[0].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-        t_recv = now_ns();
-        for (;;) {
-            size_t room;
-            ssize_t k;
-            int64_t t = now_ns();
-            while ((room = lola_rx_prepare(&p->rx, t)) == 0) {
-            }
-            k = recv(p->fd, p->rx.buf + p->rx.len, room, MSG_DONTWAIT);
-            if (k < 0 && errno == EINTR) continue;
-            if (k < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
-            if (k <= 0) {
-                logq_put(false, "LoLA closed the socket%s%s", k < 0 ? ": " : "", k < 0 ? strerror(errno) : "");
-                return p->safety.phase == LOLA_PHASE_LIMP ? 3 : 1;
-            }
-            t_recv = now_ns();
-            lola_rx_commit(&p->rx, (size_t)k, t_recv);
-        }
-        burst_bad = (int)(p->rx.short_dropped - shorts);
-        if (burst_bad > 0) logq_put(false, "packet %u rejected: short (the rest never came)", (unsigned)(p->seq + 1u));
-        for (;;) {
-            lola_decode_info_t info;
-            lola_verdict_t v = lola_rx_next(&p->rx, &p->zone, &s, &info);
-            if (v == LOLA_INCOMPLETE) break;
-            if (v == LOLA_OK) {
-                newest = s;
-                n_valid++;
-            } else {
-                if (first_bad == LOLA_OK) {
-                    first_bad = v;
-                    first_key = info.key;
-                }
-                burst_bad++;
-            }
-        }
-        if (first_bad != LOLA_OK) /* one line per read, however many pieces the bytes made */
-            logq_put(false, "packet %u rejected: %s%s%s%s", (unsigned)(p->seq + 1u), lola_verdict_name(first_bad),
-                     first_key ? ": " : "", first_key ? first_key : "",
-                     burst_bad > 1 ? " (and more pieces of the same bytes)" : "");
-        if (n_valid == 0 && burst_bad == 0) continue; /* part of a packet: wait for the rest */
-        /* the controller's seq: one per valid packet, one for the rejected bytes of this read
-         * (LoLA writes one packet per cycle), so the next valid packet reports the gap */
-        advance = n_valid + (burst_bad > 0 ? 1u : 0u);
-        p->seq = p->have_seq ? p->seq + advance : advance - 1u;
-        p->have_seq = true;
-        if (n_valid > 1) p->stale += n_valid - 1; /* more than one in one read: answer the newest */
+        rc = read_socket(p, &t_recv);
+        if (rc >= 0) return rc;
+        decode_burst(p, shorts, &b);
+        if (b.n_valid == 0 && b.bad == 0) continue; /* part of a packet: wait for the rest */
         last_packet = t_recv;
         timed_out = false;
-        if (n_valid > 0) {
-            if (burst_bad > 0) p->bad_ticks++;
-            if (handle_packet(p, &newest, t_recv) != 0) return 1;
-        } else {
-            lola_actuator_t a;
-            p->bad_ticks++;
-            if (lola_safety_bad_packet(&p->safety, &a) && send_actuator(p, &a) != 0) return 1;
-            lat_add(&p->lat, now_ns() - t_recv);
-            note_phase(p);
-        }
+        if (answer_burst(p, &b, t_recv) != 0) return 1;
     }
 }
 
-int main(int argc, char **argv)
+/* The command line into p (and the log's --quiet): -1 to go on, else the exit code. */
+static int parse_args(prog_t *p, int argc, char **argv)
 {
-    prog_t *p = &g_prog;
-    const char *bad = NULL;
-    char err[512];
-    int rc;
     p->socket_path = LOLA_DEFAULT_SOCKET;
     p->connect_timeout_s = 10.0;
-    g_log.out = stderr;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         char *end = NULL;
@@ -540,6 +574,15 @@ int main(int argc, char **argv)
             return usage();
         }
     }
+    return -1;
+}
+
+/* Parameters, watchdog, controller, log file, receiver: -1 to go on, else the exit code. */
+static int setup(prog_t *p)
+{
+    const char *bad = NULL;
+    char err[512];
+    int rc;
     ctl_params_default(&p->params);
     lola_config_default(&p->cfg);
     if (p->params_path && lola_config_load(p->params_path, &p->params, &p->cfg, err, sizeof err) != 0) {
@@ -571,26 +614,38 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": out of memory\n");
         return 1;
     }
-    {
-        struct sigaction sa;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
-        sigemptyset(&sa.sa_mask);
-        sigaction(SIGINT, &sa, NULL);
-        sigaction(SIGTERM, &sa, NULL);
-        signal(SIGPIPE, SIG_IGN);
-    }
-    if (open_side_sockets(p) != 0 || connect_lola(p) != 0) return 1;
-    if (p->rt_priority > 0) {
-        struct sched_param sp;
-        memset(&sp, 0, sizeof sp);
-        sp.sched_priority = p->rt_priority;
-        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-            fprintf(stderr, PROG ": warning: mlockall: %s\n", strerror(errno));
-        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-            fprintf(stderr, PROG ": warning: SCHED_FIFO %d: %s\n", p->rt_priority, strerror(errno));
-    }
-    logq_start();
+    return -1;
+}
+
+static void catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+}
+
+/* --rt-priority N: locked memory and SCHED_FIFO (a warning if either is refused). */
+static void go_realtime(const prog_t *p)
+{
+    struct sched_param sp;
+    if (p->rt_priority <= 0) return;
+    memset(&sp, 0, sizeof sp);
+    sp.sched_priority = p->rt_priority;
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+        fprintf(stderr, PROG ": warning: mlockall: %s\n", strerror(errno));
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+        fprintf(stderr, PROG ": warning: SCHED_FIFO %d: %s\n", p->rt_priority, strerror(errno));
+}
+
+/* The start's log line(s) and the HELLO datagram. */
+static void announce(prog_t *p)
+{
+    wire_hello_t h = {WIRE_VERSION, CTL_TICK_US, 1000000000u, 0u};
+    uint8_t pl[WIRE_HELLO_PAYLOAD];
     logq_put(true, "connected to %s; tick %u us%s; ramp up %.2f s, legs %.2f, head and arms %.2f; "
                    "watchdog: no packet %.3f s, bad ticks %.3f s",
              p->socket_path, (unsigned)CTL_TICK_US, p->dry_run ? "; DRY RUN: nothing is sent to LoLA" : "",
@@ -600,13 +655,12 @@ int main(int argc, char **argv)
         logq_put(false, "WARNING: built for a %u us tick; LoLA sends a packet every 12 ms, so the "
                         "controller's time runs at %.0f %% (build with make CTL_TICK_US=12000)",
                  (unsigned)CTL_TICK_US, 100.0 * (double)CTL_TICK_US / 12000.0);
-    {
-        wire_hello_t h = {WIRE_VERSION, CTL_TICK_US, 1000000000u, 0u};
-        uint8_t pl[WIRE_HELLO_PAYLOAD];
-        wire_pack_hello(&h, pl);
-        send_wire(p, WIRE_T_HELLO, 0u, pl, (uint16_t)sizeof pl);
-    }
-    rc = run(p);
+    wire_pack_hello(&h, pl);
+    send_wire(p, WIRE_T_HELLO, 0u, pl, (uint16_t)sizeof pl);
+}
+
+static void teardown(prog_t *p)
+{
     summary(p);
     logq_finish();
     close(p->fd);
@@ -616,5 +670,22 @@ int main(int argc, char **argv)
     }
     msgpack_zone_destroy(&p->zone);
     if (p->log_path) fclose(g_log.out);
+}
+
+int main(int argc, char **argv)
+{
+    prog_t *p = &g_prog;
+    int rc;
+    g_log.out = stderr;
+    rc = parse_args(p, argc, argv);
+    if (rc < 0) rc = setup(p);
+    if (rc >= 0) return rc;
+    catch_signals();
+    if (open_side_sockets(p) != 0 || connect_lola(p) != 0) return 1;
+    go_realtime(p);
+    logq_start();
+    announce(p);
+    rc = run(p);
+    teardown(p);
     return rc;
 }
