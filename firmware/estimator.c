@@ -121,7 +121,14 @@ float est_contact_force_n(const est_params_t *p, float deviation_m, float dead_z
     return fc;
 }
 
-void est_ground_rotation(float roll_rad, float pitch_rad, float r[3][3])
+
+/* A rotation matrix as one value (so it passes as const wherever it is read). */
+typedef struct {
+    float r[3][3];
+} est_rot_t;
+
+/* Torso-to-ground rotation (yaw removed): r = Ry(pitch) Rx(roll). */
+static void ground_rotation(float roll_rad, float pitch_rad, est_rot_t *g)
 {
     /* kin's own sin/cos: no libm on the tick path (libm's cosf argument reduction was the
      * deepest stack frame of ctl_step) and the same bits on host and target. */
@@ -129,15 +136,23 @@ void est_ground_rotation(float roll_rad, float pitch_rad, float r[3][3])
     kin_sincos(roll_rad, &sr, &cr);
     kin_sincos(pitch_rad, &sp, &cp);
     /* Ry(p) * Rx(r) */
-    r[0][0] = cp;  r[0][1] = sp * sr; r[0][2] = sp * cr;
-    r[1][0] = 0.0f; r[1][1] = cr;     r[1][2] = -sr;
-    r[2][0] = -sp; r[2][1] = cp * sr; r[2][2] = cp * cr;
+    g->r[0][0] = cp;  g->r[0][1] = sp * sr; g->r[0][2] = sp * cr;
+    g->r[1][0] = 0.0f; g->r[1][1] = cr;     g->r[1][2] = -sr;
+    g->r[2][0] = -sp; g->r[2][1] = cp * sr; g->r[2][2] = cp * cr;
 }
 
-/* A rotation matrix as one value (so it passes as const wherever it is read). */
-typedef struct {
-    float r[3][3];
-} est_rot_t;
+void est_ground_rotation(float roll_rad, float pitch_rad, float r[3][3])
+{
+    est_rot_t g;
+    int i;
+    int k;
+    ground_rotation(roll_rad, pitch_rad, &g);
+    for (i = 0; i < 3; i++) {
+        for (k = 0; k < 3; k++) {
+            r[i][k] = g.r[i][k];
+        }
+    }
+}
 
 static void rot_apply(const est_rot_t *rot, const float v[3], float out[3])
 {
@@ -184,7 +199,8 @@ static bool foot_cop(const est_params_t *p, const ctl_sensors_t *in, int side, f
     return true;
 }
 
-/* Per foot: local CoP of its four sensors, placed by FK and rotated to the ground frame.
+/* The torso->ground rotation; per foot: local CoP of its four sensors, placed by FK and
+ * rotated to the ground frame.
  * The map is affine, so the weighted mean of the placed CoPs equals the weighted mean of
  * the placed sensors. */
 static void place_feet(const est_params_t *p, const kin_params_t *kin, const ctl_sensors_t *in,
@@ -192,6 +208,7 @@ static void place_feet(const est_params_t *p, const kin_params_t *kin, const ctl
 {
     int side;
     int k;
+    ground_rotation(in->torso_angle_rad[0], in->torso_angle_rad[1], &fr->rg);
     for (k = 0; k < 3; k++) {
         fr->origin_m[k] = 0.0f;
     }
@@ -379,7 +396,6 @@ void est_step(const est_params_t *p, const kin_params_t *kin, est_state_t *s,
               est_out_t *out)
 {
     est_frame_t fr;
-    est_ground_rotation(in->torso_angle_rad[0], in->torso_angle_rad[1], fr.rg.r);
     place_feet(p, kin, in, &fr);
     zmp_filter(p, s, &fr, out);
     pog_track(kin, s, pog_joints_rad, &fr, out);

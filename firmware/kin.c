@@ -706,7 +706,7 @@ static void leg_ankle(leg_solve_t *ls, float q[NAO_LEG_JOINTS])
 static uint32_t leg_solve5(const kin_params_t *p, nao_side_t side, const kin_leg_target_t *t,
                            float q1, float cy, float sy, float q[NAO_LEG_JOINTS])
 {
-    leg_solve_t ls;
+    leg_solve_t ls = { 0 };
     uint32_t flags = KIN_OK;
     ls.p = p;
     ls.j0 = NAO_LEG_FIRST_JOINT(side);

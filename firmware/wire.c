@@ -2,6 +2,7 @@
  * the fixed little-endian records (see wire.h and docs/pil.md). */
 #include "wire.h"
 
+#include <stddef.h>
 #include <string.h>
 
 /* The sensor record is the largest; the receiver's payload buffer is sized by it. */
@@ -163,57 +164,6 @@ static uint32_t get_u32(const uint8_t *p)
            ((uint32_t)p[3] << 24);
 }
 
-/* Two's complement bit pattern of an int32 and back, without implementation-defined
- * conversions. */
-static void put_i32(uint8_t *p, int32_t v)
-{
-    uint32_t u;
-    memcpy(&u, &v, sizeof u);
-    put_u32(p, u);
-}
-
-static int32_t get_i32(const uint8_t *p)
-{
-    const uint32_t u = get_u32(p);
-    int32_t v;
-    memcpy(&v, &u, sizeof v);
-    return v;
-}
-
-static void put_f32(uint8_t *p, float f)
-{
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    put_u32(p, u);
-}
-
-static float get_f32(const uint8_t *p)
-{
-    const uint32_t u = get_u32(p);
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
-
-/* n floats from src to p (4 bytes each); returns the byte count written. */
-static size_t put_f32s(uint8_t *p, const float *src, size_t n)
-{
-    size_t i;
-    for (i = 0u; i < n; i++) {
-        put_f32(p + 4u * i, src[i]);
-    }
-    return 4u * n;
-}
-
-static size_t get_f32s(const uint8_t *p, float *dst, size_t n)
-{
-    size_t i;
-    for (i = 0u; i < n; i++) {
-        dst[i] = get_f32(p + 4u * i);
-    }
-    return 4u * n;
-}
-
 size_t wire_encode(uint8_t type, uint32_t seq, const uint8_t *payload, uint16_t payload_len,
                    uint8_t *dst, size_t cap)
 {
@@ -337,156 +287,200 @@ wire_rx_result_t wire_rx_push(wire_rx_t *rx, uint8_t byte, wire_frame_t *out,
     return WIRE_RX_FRAME;
 }
 
+/* ---- the records: one field table per record, read by both directions --------------------- */
+
+/* `count` values of `width` bytes (1: a byte; 4: a float, int32 or uint32 as its 4-byte
+ * pattern, little-endian on the wire) at `offset` in the C struct. A record is its fields
+ * in wire order. */
+typedef struct {
+    uint16_t offset;
+    uint8_t width;
+    uint8_t count;
+} wire_field_t;
+
+#define WIRE_FIELD(type, member, width, count) { (uint16_t)offsetof(type, member), (width), (count) }
+#define WIRE_FIELDS(table) (table), (sizeof(table) / sizeof((table)[0]))
+
+/* Fields of src into p; returns the byte count written. */
+static size_t pack_fields(const wire_field_t *f, size_t nf, const void *src, uint8_t *p)
+{
+    const uint8_t *base = (const uint8_t *)src;
+    size_t o = 0u;
+    size_t i;
+    size_t k;
+    for (i = 0u; i < nf; i++) {
+        const uint8_t *v = base + f[i].offset;
+        for (k = 0u; k < (size_t)f[i].count; k++) {
+            if (f[i].width == 1u) {
+                p[o] = v[k];
+                o += 1u;
+            } else {
+                uint32_t u;
+                memcpy(&u, v + 4u * k, sizeof u);
+                put_u32(p + o, u);
+                o += 4u;
+            }
+        }
+    }
+    return o;
+}
+
+/* Fields from p into dst; returns the byte count read. */
+static size_t unpack_fields(const wire_field_t *f, size_t nf, const uint8_t *p, void *dst)
+{
+    uint8_t *base = (uint8_t *)dst;
+    size_t o = 0u;
+    size_t i;
+    size_t k;
+    for (i = 0u; i < nf; i++) {
+        uint8_t *v = base + f[i].offset;
+        for (k = 0u; k < (size_t)f[i].count; k++) {
+            if (f[i].width == 1u) {
+                v[k] = p[o];
+                o += 1u;
+            } else {
+                const uint32_t u = get_u32(p + o);
+                memcpy(v + 4u * k, &u, sizeof u);
+                o += 4u;
+            }
+        }
+    }
+    return o;
+}
+
+static const wire_field_t wire_sensor_fields[] = {
+    WIRE_FIELD(ctl_sensors_t, joint_rad, 4u, NAO_JOINT_COUNT),
+    WIRE_FIELD(ctl_sensors_t, fsr_n, 4u, NAO_FSR_COUNT),
+    WIRE_FIELD(ctl_sensors_t, acc_m_s2, 4u, 3u),
+    WIRE_FIELD(ctl_sensors_t, gyro_rad_s, 4u, 3u),
+    WIRE_FIELD(ctl_sensors_t, torso_angle_rad, 4u, 2u),
+    WIRE_FIELD(ctl_sensors_t, mode_request, 1u, 1u),
+};
+
+static const wire_field_t wire_command_fields[] = {
+    WIRE_FIELD(ctl_command_t, status, 4u, 1u),
+    WIRE_FIELD(ctl_command_t, joint_target_rad, 4u, NAO_JOINT_COUNT),
+};
+
+/* after the status (int32) */
+static const wire_field_t wire_telemetry_fields[] = {
+    WIRE_FIELD(ctl_telemetry_t, zmp_m, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, pog_m, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, dead_zone_m, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, contact_force_raw_n, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, contact_force_n, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, feed, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, cpg_state, 4u, CTL_AXES * 4u), /* axis x's four, then y's */
+    WIRE_FIELD(ctl_telemetry_t, cpg_out, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, pelvis_shift_m, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, hip_offset_rad, 4u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, com_m, 4u, 3u),
+    WIRE_FIELD(ctl_telemetry_t, pulse_phase, 1u, CTL_AXES),
+    WIRE_FIELD(ctl_telemetry_t, posture_phase, 1u, 1u),
+    WIRE_FIELD(ctl_telemetry_t, support, 1u, 1u),
+};
+
+/* after the telemetry */
+static const wire_field_t wire_link_fields[] = {
+    WIRE_FIELD(wire_link_t, rx_rejected, 4u, 1u),
+    WIRE_FIELD(wire_link_t, rx_dropped, 4u, 1u),
+    WIRE_FIELD(wire_link_t, step_cycles, 4u, 1u),
+    WIRE_FIELD(wire_link_t, proc_cycles, 4u, 1u),
+};
+
+/* the status in front of the telemetry */
+static const wire_field_t wire_status_field[] = { { 0u, 4u, 1u } };
+
+static const wire_field_t wire_config_fields[] = {
+    WIRE_FIELD(wire_config_t, op, 1u, 1u),
+    WIRE_FIELD(wire_config_t, cpg_enabled, 1u, 1u),
+    WIRE_FIELD(wire_config_t, index, 1u, 1u),
+    WIRE_FIELD(wire_config_t, name, 1u, WIRE_NAME_LEN),
+    WIRE_FIELD(wire_config_t, value, 4u, 1u),
+};
+
+static const wire_field_t wire_config_ack_fields[] = {
+    WIRE_FIELD(wire_config_ack_t, op, 1u, 1u),
+    WIRE_FIELD(wire_config_ack_t, index, 1u, 1u),
+    WIRE_FIELD(wire_config_ack_t, status, 4u, 1u),
+    WIRE_FIELD(wire_config_ack_t, tick_us, 4u, 1u),
+};
+
+static const wire_field_t wire_hello_fields[] = {
+    WIRE_FIELD(wire_hello_t, version, 1u, 1u),
+    WIRE_FIELD(wire_hello_t, tick_us, 4u, 1u),
+    WIRE_FIELD(wire_hello_t, core_clock_hz, 4u, 1u),
+    WIRE_FIELD(wire_hello_t, resets, 4u, 1u),
+};
+
 void wire_pack_sensor(const ctl_sensors_t *in, uint8_t p[WIRE_SENSOR_PAYLOAD])
 {
-    size_t o = 0u;
-    o += put_f32s(p + o, in->joint_rad, NAO_JOINT_COUNT);
-    o += put_f32s(p + o, in->fsr_n, NAO_FSR_COUNT);
-    o += put_f32s(p + o, in->acc_m_s2, 3u);
-    o += put_f32s(p + o, in->gyro_rad_s, 3u);
-    o += put_f32s(p + o, in->torso_angle_rad, 2u);
-    p[o] = in->mode_request;
+    (void)pack_fields(WIRE_FIELDS(wire_sensor_fields), in, p);
 }
 
 void wire_unpack_sensor(const uint8_t p[WIRE_SENSOR_PAYLOAD], uint32_t seq, ctl_sensors_t *in)
 {
-    size_t o = 0u;
     in->seq = seq;
-    o += get_f32s(p + o, in->joint_rad, NAO_JOINT_COUNT);
-    o += get_f32s(p + o, in->fsr_n, NAO_FSR_COUNT);
-    o += get_f32s(p + o, in->acc_m_s2, 3u);
-    o += get_f32s(p + o, in->gyro_rad_s, 3u);
-    o += get_f32s(p + o, in->torso_angle_rad, 2u);
-    in->mode_request = p[o];
+    (void)unpack_fields(WIRE_FIELDS(wire_sensor_fields), p, in);
 }
 
 void wire_pack_command(const ctl_command_t *c, uint8_t p[WIRE_COMMAND_PAYLOAD])
 {
-    put_i32(p, c->status);
-    (void)put_f32s(p + 4, c->joint_target_rad, NAO_JOINT_COUNT);
+    (void)pack_fields(WIRE_FIELDS(wire_command_fields), c, p);
 }
 
 void wire_unpack_command(const uint8_t p[WIRE_COMMAND_PAYLOAD], uint32_t seq, ctl_command_t *c)
 {
     c->seq = seq;
-    c->status = get_i32(p);
-    (void)get_f32s(p + 4, c->joint_target_rad, NAO_JOINT_COUNT);
+    (void)unpack_fields(WIRE_FIELDS(wire_command_fields), p, c);
 }
 
 void wire_pack_telemetry(const ctl_telemetry_t *t, int32_t status, const wire_link_t *link,
                          uint8_t p[WIRE_TELEMETRY_PAYLOAD])
 {
-    size_t o = 4u;
-    int a;
-    put_i32(p, status);
-    o += put_f32s(p + o, t->zmp_m, CTL_AXES);
-    o += put_f32s(p + o, t->pog_m, CTL_AXES);
-    o += put_f32s(p + o, t->dead_zone_m, CTL_AXES);
-    o += put_f32s(p + o, t->contact_force_raw_n, CTL_AXES);
-    o += put_f32s(p + o, t->contact_force_n, CTL_AXES);
-    o += put_f32s(p + o, t->feed, CTL_AXES);
-    for (a = 0; a < CTL_AXES; a++) {
-        o += put_f32s(p + o, t->cpg_state[a], 4u);
-    }
-    o += put_f32s(p + o, t->cpg_out, CTL_AXES);
-    o += put_f32s(p + o, t->pelvis_shift_m, CTL_AXES);
-    o += put_f32s(p + o, t->hip_offset_rad, CTL_AXES);
-    o += put_f32s(p + o, t->com_m, 3u);
-    p[o++] = t->pulse_phase[0];
-    p[o++] = t->pulse_phase[1];
-    p[o++] = t->posture_phase;
-    p[o++] = t->support;
-    put_u32(p + o, link->rx_rejected);
-    put_u32(p + o + 4u, link->rx_dropped);
-    put_u32(p + o + 8u, link->step_cycles);
-    put_u32(p + o + 12u, link->proc_cycles);
+    size_t o = pack_fields(WIRE_FIELDS(wire_status_field), &status, p);
+    o += pack_fields(WIRE_FIELDS(wire_telemetry_fields), t, p + o);
+    (void)pack_fields(WIRE_FIELDS(wire_link_fields), link, p + o);
 }
 
 void wire_unpack_telemetry(const uint8_t p[WIRE_TELEMETRY_PAYLOAD], ctl_telemetry_t *t,
                            int32_t *status, wire_link_t *link)
 {
-    size_t o = 4u;
-    int a;
-    *status = get_i32(p);
-    o += get_f32s(p + o, t->zmp_m, CTL_AXES);
-    o += get_f32s(p + o, t->pog_m, CTL_AXES);
-    o += get_f32s(p + o, t->dead_zone_m, CTL_AXES);
-    o += get_f32s(p + o, t->contact_force_raw_n, CTL_AXES);
-    o += get_f32s(p + o, t->contact_force_n, CTL_AXES);
-    o += get_f32s(p + o, t->feed, CTL_AXES);
-    for (a = 0; a < CTL_AXES; a++) {
-        o += get_f32s(p + o, t->cpg_state[a], 4u);
-    }
-    o += get_f32s(p + o, t->cpg_out, CTL_AXES);
-    o += get_f32s(p + o, t->pelvis_shift_m, CTL_AXES);
-    o += get_f32s(p + o, t->hip_offset_rad, CTL_AXES);
-    o += get_f32s(p + o, t->com_m, 3u);
-    t->pulse_phase[0] = p[o++];
-    t->pulse_phase[1] = p[o++];
-    t->posture_phase = p[o++];
-    t->support = p[o++];
-    link->rx_rejected = get_u32(p + o);
-    link->rx_dropped = get_u32(p + o + 4u);
-    link->step_cycles = get_u32(p + o + 8u);
-    link->proc_cycles = get_u32(p + o + 12u);
+    size_t o = unpack_fields(WIRE_FIELDS(wire_status_field), p, status);
+    o += unpack_fields(WIRE_FIELDS(wire_telemetry_fields), p + o, t);
+    (void)unpack_fields(WIRE_FIELDS(wire_link_fields), p + o, link);
 }
 
 void wire_pack_config(const wire_config_t *c, uint8_t p[WIRE_CONFIG_PAYLOAD])
 {
-    size_t i;
-    p[0] = c->op;
-    p[1] = c->cpg_enabled;
-    p[2] = c->index;
-    for (i = 0u; i < WIRE_NAME_LEN; i++) {
-        p[3u + i] = (uint8_t)c->name[i];
-    }
+    (void)pack_fields(WIRE_FIELDS(wire_config_fields), c, p);
     p[3u + WIRE_NAME_LEN - 1u] = 0u;
-    put_f32(p + 3u + WIRE_NAME_LEN, c->value);
 }
 
 void wire_unpack_config(const uint8_t p[WIRE_CONFIG_PAYLOAD], wire_config_t *c)
 {
-    size_t i;
-    c->op = p[0];
-    c->cpg_enabled = p[1];
-    c->index = p[2];
-    for (i = 0u; i < WIRE_NAME_LEN; i++) {
-        c->name[i] = (char)p[3u + i];
-    }
+    (void)unpack_fields(WIRE_FIELDS(wire_config_fields), p, c);
     c->name[WIRE_NAME_LEN - 1u] = '\0';
-    c->value = get_f32(p + 3u + WIRE_NAME_LEN);
 }
 
 void wire_pack_config_ack(const wire_config_ack_t *a, uint8_t p[WIRE_CONFIG_ACK_PAYLOAD])
 {
-    p[0] = a->op;
-    p[1] = a->index;
-    put_i32(p + 2, a->status);
-    put_u32(p + 6, a->tick_us);
+    (void)pack_fields(WIRE_FIELDS(wire_config_ack_fields), a, p);
 }
 
 void wire_unpack_config_ack(const uint8_t p[WIRE_CONFIG_ACK_PAYLOAD], wire_config_ack_t *a)
 {
-    a->op = p[0];
-    a->index = p[1];
-    a->status = get_i32(p + 2);
-    a->tick_us = get_u32(p + 6);
+    (void)unpack_fields(WIRE_FIELDS(wire_config_ack_fields), p, a);
 }
 
 void wire_pack_hello(const wire_hello_t *h, uint8_t p[WIRE_HELLO_PAYLOAD])
 {
-    p[0] = h->version;
-    put_u32(p + 1, h->tick_us);
-    put_u32(p + 5, h->core_clock_hz);
-    put_u32(p + 9, h->resets);
+    (void)pack_fields(WIRE_FIELDS(wire_hello_fields), h, p);
 }
 
 void wire_unpack_hello(const uint8_t p[WIRE_HELLO_PAYLOAD], wire_hello_t *h)
 {
-    h->version = p[0];
-    h->tick_us = get_u32(p + 1);
-    h->core_clock_hz = get_u32(p + 5);
-    h->resets = get_u32(p + 9);
+    (void)unpack_fields(WIRE_FIELDS(wire_hello_fields), p, h);
 }
 
 wire_seq_t wire_seq_classify(bool have_last, uint32_t last, uint32_t seq)

@@ -201,6 +201,57 @@ static void test_frame_sizes(void **st)
     assert_int_equal(wire_encode(WIRE_T_SENSOR, 1, p, WIRE_SENSOR_PAYLOAD, f, 100), 0);
 }
 
+/* Each record's pack writes every byte of its payload and none past it, and its unpack
+ * reads every byte back: pack(unpack(bytes)) gives the bytes again whatever the struct held
+ * before (the config name's last byte is forced to NUL both ways). Two fills of the
+ * struct (0x00, 0xFF) and of the buffer (0xA5), so no byte can match by chance in both. */
+#define CHECK_RECORD(type_t, LEN, prep, pack, unpack)                                     \
+    do {                                                                                   \
+        type_t r;                                                                          \
+        uint8_t q[WIRE_MAX_PAYLOAD + 8u], b[WIRE_MAX_PAYLOAD];                             \
+        size_t i;                                                                          \
+        int fill;                                                                          \
+        for (fill = 0; fill < 2; fill++) {                                                 \
+            memset(&r, fill ? 0xFF : 0x00, sizeof r);                                      \
+            prep;                                                                          \
+            memset(q, 0xA5, sizeof q);                                                     \
+            pack;                                                                          \
+            for (i = 0; i < (LEN); i++) {                                                  \
+                assert_true(q[i] == (fill ? 0xFF : 0x00) || q[i] == 0x00);                 \
+            }                                                                              \
+            for (i = (LEN); i < sizeof q; i++) assert_int_equal(q[i], 0xA5);              \
+            for (i = 0; i < (LEN); i++) b[i] = (uint8_t)(0x11u + 7u * i);                 \
+            memcpy(q, b, (LEN));                                                           \
+            unpack;                                                                        \
+            memset(q, 0xA5, sizeof q);                                                     \
+            pack;                                                                          \
+            for (i = 0; i < (LEN); i++) {                                                  \
+                if (q[i] != b[i]) assert_int_equal(q[i], 0x00); /* the forced NUL */      \
+            }                                                                              \
+        }                                                                                  \
+    } while (0)
+
+static void test_records_cover_payload(void **st)
+{
+    int32_t status = 0;
+    wire_link_t lk;
+    (void)st;
+    CHECK_RECORD(ctl_sensors_t, WIRE_SENSOR_PAYLOAD, (void)0, wire_pack_sensor(&r, q),
+                 wire_unpack_sensor(q, 1u, &r));
+    CHECK_RECORD(ctl_command_t, WIRE_COMMAND_PAYLOAD, (void)0, wire_pack_command(&r, q),
+                 wire_unpack_command(q, 1u, &r));
+    memset(&lk, 0, sizeof lk);
+    CHECK_RECORD(ctl_telemetry_t, WIRE_TELEMETRY_PAYLOAD,
+                 (memset(&lk, fill ? 0xFF : 0x00, sizeof lk), status = fill ? -1 : 0),
+                 wire_pack_telemetry(&r, status, &lk, q), wire_unpack_telemetry(q, &r, &status, &lk));
+    CHECK_RECORD(wire_config_t, WIRE_CONFIG_PAYLOAD, (void)0, wire_pack_config(&r, q),
+                 wire_unpack_config(q, &r));
+    CHECK_RECORD(wire_config_ack_t, WIRE_CONFIG_ACK_PAYLOAD, (void)0, wire_pack_config_ack(&r, q),
+                 wire_unpack_config_ack(q, &r));
+    CHECK_RECORD(wire_hello_t, WIRE_HELLO_PAYLOAD, (void)0, wire_pack_hello(&r, q),
+                 wire_unpack_hello(q, &r));
+}
+
 static void feed_ok(wire_rx_t *rx, const uint8_t *f, size_t n, wire_frame_t *out)
 {
     for (size_t i = 0; i + 1 < n; i++) assert_int_equal(wire_rx_push(rx, f[i], out, NULL), WIRE_RX_MORE);
@@ -478,6 +529,7 @@ int main(void)
         cmocka_unit_test(test_layout_little_endian),
         cmocka_unit_test(test_frame_sizes),
         cmocka_unit_test(test_roundtrip_bit_exact),
+        cmocka_unit_test(test_records_cover_payload),
         cmocka_unit_test(test_rx_rejects_corruption),
         cmocka_unit_test(test_rx_rejects_truncated_and_long),
         cmocka_unit_test(test_rx_rejects_foreign),
