@@ -36,10 +36,11 @@ $(FUZZ_DIR)/fuzz_$(1): $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,tests/fuzz/fuzz_$(1).c
 endef
 
 # ---- the targets: one line each ------------------------------------------------------------
+# (the two message fuzzers share the record walker tests/fuzz/msg_records.c)
 $(eval $(call FUZZ_TARGET,scenario,$(SIL_SCENARIO_SRCS) sil/sil_util.c models/nao_sim.c $(FUZZ_FW),$(SIL_INIH_LIBS) $(SIL_MJ_LIBS) -lm))
 $(eval $(call FUZZ_TARGET,ctl_step,$(FUZZ_FW),-lm))
-$(eval $(call FUZZ_TARGET,ctl_msgs,sil/sil_msg.c sil/ctl_adapter.c sil/sil_util.c $(SIL_GEN_SRCS) $(FUZZ_FW),$(SIL_LCM_LIBS) -lm))
-$(eval $(call FUZZ_TARGET,sim_msgs,sil/sil_msg.c $(SIL_GEN_SRCS),$(SIL_LCM_LIBS) -lm))
+$(eval $(call FUZZ_TARGET,ctl_msgs,tests/fuzz/msg_records.c sil/sil_msg.c sil/ctl_adapter.c sil/sil_util.c $(SIL_GEN_SRCS) $(FUZZ_FW),$(SIL_LCM_LIBS) -lm))
+$(eval $(call FUZZ_TARGET,sim_msgs,tests/fuzz/msg_records.c sil/sil_msg.c $(SIL_GEN_SRCS),$(SIL_LCM_LIBS) -lm))
 # the serial link of the PIL image (docs/pil.md): the wire decoder alone, and the target side
 # with the whole controller behind it
 $(eval $(call FUZZ_TARGET,wire,firmware/wire.c,-lm))
