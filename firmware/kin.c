@@ -561,7 +561,8 @@ static float leg_detilt(const kin_params_t *p, nao_side_t side, const kin_pose_t
 /* One leg's solve in progress: each step reads what the steps before it left. */
 typedef struct {
     const kin_params_t *p;
-    int j0;             /* the leg's first joint index        */
+    const float *lo;    /* the leg's joint ranges (6 each)     */
+    const float *hi;
     float sg;           /* +1 left, -1 right                   */
     bool lim;           /* a joint stopped at its limit        */
     float a[3];         /* ankle, hip frame with the yaw removed */
@@ -571,14 +572,6 @@ typedef struct {
     float c4, s4;       /* knee                                */
     float c3, s3;       /* hip pitch                           */
 } leg_solve_t;
-
-/* Clamp leg joint i (0..5) of the solve to its range; a stop at the limit is noted. */
-static inline int leg_clamp(leg_solve_t *ls, int i, float *q)
-{
-    const int cl = clamp_angle(q, ls->p->q_min_rad[ls->j0 + i], ls->p->q_max_rad[ls->j0 + i]);
-    ls->lim |= (cl == CLAMP_LIMIT);
-    return cl;
-}
 
 /* a. remove the yaw: a'' = Rz(s q1) at, and the foot's z axis r3 = Rz(s q1) rt e_z */
 static void leg_unyaw(leg_solve_t *ls, const kin_leg_target_t *t, float cy, float sy)
@@ -603,6 +596,7 @@ static float leg_hip_roll(leg_solve_t *ls)
     float sb;
     float b;
     float q;
+    int cl;
     if (ryz > 1e-9f) {
         const float sz = (a[2] > 0.0f) ? -1.0f : 1.0f;
         cb = -sz * a[2] / ryz;
@@ -614,7 +608,9 @@ static float leg_hip_roll(leg_solve_t *ls)
         b = 0.0f;
     }
     q = b + ls->sg * KIN_PI_4;
-    if (leg_clamp(ls, 1, &q) != CLAMP_NONE) {
+    cl = clamp_angle(&q, ls->lo[1], ls->hi[1]);
+    ls->lim |= (cl == CLAMP_LIMIT);
+    if (cl != CLAMP_NONE) {
         b = q - ls->sg * KIN_PI_4;
         kin_sincos(b, &sb, &cb);
     }
@@ -638,6 +634,7 @@ static float leg_knee(leg_solve_t *ls, uint32_t *flags)
     float q4;
     float c4;
     float s4;
+    int cl;
     if (d2 > (l1 + l2 + KIN_REACH_TOL_M) * (l1 + l2 + KIN_REACH_TOL_M) ||
         d2 < (l1 - l2) * (l1 - l2)) {
         *flags |= KIN_UNREACHABLE;
@@ -646,7 +643,9 @@ static float leg_knee(leg_solve_t *ls, uint32_t *flags)
     q4 = kin_acos(ck);
     c4 = ck;
     s4 = sqrtf(1.0f - ck * ck);
-    if (leg_clamp(ls, 3, &q4) != CLAMP_NONE) {
+    cl = clamp_angle(&q4, ls->lo[3], ls->hi[3]);
+    ls->lim |= (cl == CLAMP_LIMIT);
+    if (cl != CLAMP_NONE) {
         kin_sincos(q4, &s4, &c4);
     }
     ls->c4 = c4;
@@ -665,9 +664,10 @@ static float leg_hip_pitch(leg_solve_t *ls)
     const float dt = ux * ls->w[0] + uz * ls->w[2];
     float q3 = kin_atan2(cr, dt);
     const float n = sqrtf(cr * cr + dt * dt);
-    const int cl = leg_clamp(ls, 2, &q3);
+    const int cl = clamp_angle(&q3, ls->lo[2], ls->hi[2]);
     float c3;
     float s3;
+    ls->lim |= (cl == CLAMP_LIMIT);
     if (cl != CLAMP_NONE || !(n > 1e-12f)) {
         kin_sincos(q3, &s3, &c3);
     } else {
@@ -695,8 +695,8 @@ static void leg_ankle(leg_solve_t *ls, float q[NAO_LEG_JOINTS])
     k[2] = sf * tv[0] + cf * tv[2];
     q[4] = kin_atan2(k[0], k[2]);
     q[5] = kin_atan2(-k[1], sqrtf(k[0] * k[0] + k[2] * k[2]));
-    (void)leg_clamp(ls, 4, &q[4]);
-    (void)leg_clamp(ls, 5, &q[5]);
+    ls->lim |= (clamp_angle(&q[4], ls->lo[4], ls->hi[4]) == CLAMP_LIMIT);
+    ls->lim |= (clamp_angle(&q[5], ls->lo[5], ls->hi[5]) == CLAMP_LIMIT);
 }
 
 /* Solve one leg for a fixed HipYawPitch q1 (cos cy, sin sy): docs/sources.md §6.3 step 3, with
@@ -709,7 +709,8 @@ static uint32_t leg_solve5(const kin_params_t *p, nao_side_t side, const kin_leg
     leg_solve_t ls = { 0 };
     uint32_t flags = KIN_OK;
     ls.p = p;
-    ls.j0 = NAO_LEG_FIRST_JOINT(side);
+    ls.lo = &p->q_min_rad[NAO_LEG_FIRST_JOINT(side)];
+    ls.hi = &p->q_max_rad[NAO_LEG_FIRST_JOINT(side)];
     ls.sg = side_sign(side);
     ls.lim = false;
     leg_unyaw(&ls, t, cy, sy);
