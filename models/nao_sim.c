@@ -188,6 +188,38 @@ static double ref_default_step_s(void)
 static int scale_ok(double v) { return isfinite(v) && v > 0.0 && v <= 100.0; }
 static int gain_ok(double v) { return isfinite(v) && v >= 0.0 && v <= 100.0; }
 
+/* Actuator a's numbers in the model: gain, bias, force range, stall torque (user). */
+typedef struct {
+    double *gain;
+    double *bias;
+    double *range;
+    double *stall;
+} actuator_prm_t;
+
+static actuator_prm_t actuator_prm(mjModel *m, int a)
+{
+    actuator_prm_t q;
+    q.gain = m->actuator_gainprm + a * mjNGAIN;
+    q.bias = m->actuator_biasprm + a * mjNBIAS;
+    q.range = m->actuator_forcerange + 2 * a;
+    q.stall = m->actuator_user + a * m->nuser_actuator;
+    return q;
+}
+
+/* Joint j's speed limit on the Webots-like profiles: Nao.proto's for the legs, the
+ * motor's no-load speed (stall / back-EMF damping) elsewhere. */
+static double wb_vmax(int j, const actuator_prm_t *q)
+{
+    return k_wb_vmax[j] > 0.0 ? k_wb_vmax[j] : *q->stall / -q->bias[2];
+}
+
+/* Joint j's torque limit there, before torque_scale: Nao.proto's maxTorque for the legs,
+ * the motor's effort elsewhere. */
+static double wb_tau(int j, const actuator_prm_t *q)
+{
+    return k_wb_tau[j] > 0.0 ? k_wb_tau[j] : q->range[1];
+}
+
 /* The reference plant (docs/model.md "The reference plant"): every joint, RHipYawPitch
  * included (Webots gives it a motor of its own), is driven by a dof friction-loss row
  * bounded by its maxTorque whose reference acceleration nao_sim_step moves to ODE's motor
@@ -204,16 +236,14 @@ static void ref_set_plant(nao_sim_t *s, const nao_plant_t *p)
         s->joint_of_dof[v] = -1;
     }
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
-        int a = s->actuator_id[j != NAO_R_HIP_YAW_PITCH ? j : NAO_L_HIP_YAW_PITCH];
-        const double *fr = m->actuator_forcerange + 2 * a;
-        const double *stall = m->actuator_user + a * m->nuser_actuator;
-        const double *b = m->actuator_biasprm + a * mjNBIAS;
+        const actuator_prm_t q =
+            actuator_prm(m, s->actuator_id[j != NAO_R_HIP_YAW_PITCH ? j : NAO_L_HIP_YAW_PITCH]);
         int dof = m->jnt_dofadr[s->joint_id[j]];
         s->servo_p[j] = NAO_REF_PID_P * p->stiffness_scale;
         s->pid_i[j] = NAO_REF_PID_I * p->pid_i_scale;
         s->pid_d[j] = NAO_REF_PID_D * p->pid_d_scale;
-        s->servo_vmax[j] = k_wb_vmax[j] > 0.0 ? k_wb_vmax[j] : *stall / -b[2];
-        s->servo_tau[j] = (k_wb_tau[j] > 0.0 ? k_wb_tau[j] : fr[1]) * p->torque_scale;
+        s->servo_vmax[j] = wb_vmax(j, &q);
+        s->servo_tau[j] = wb_tau(j, &q) * p->torque_scale;
         m->dof_frictionloss[dof] = s->servo_tau[j];
         s->joint_of_dof[dof] = j;
     }
@@ -294,17 +324,14 @@ static void motor_set_plant(nao_sim_t *s, const nao_plant_t *p)
 {
     mjModel *m = s->m;
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
-        int a = s->actuator_id[j];
-        if (a < 0) continue;
-        double *g = m->actuator_gainprm + a * mjNGAIN, *b = m->actuator_biasprm + a * mjNBIAS;
-        double *fr = m->actuator_forcerange + 2 * a;
-        double *stall = m->actuator_user + a * m->nuser_actuator;
-        g[0] *= p->stiffness_scale;
-        b[1] *= p->stiffness_scale;
-        b[2] *= p->damping_scale;
-        *stall *= p->torque_scale;
-        fr[0] *= p->torque_scale;
-        fr[1] *= p->torque_scale;
+        if (s->actuator_id[j] < 0) continue;
+        const actuator_prm_t q = actuator_prm(m, s->actuator_id[j]);
+        q.gain[0] *= p->stiffness_scale;
+        q.bias[1] *= p->stiffness_scale;
+        q.bias[2] *= p->damping_scale;
+        *q.stall *= p->torque_scale;
+        q.range[0] *= p->torque_scale;
+        q.range[1] *= p->torque_scale;
     }
 }
 
@@ -317,19 +344,16 @@ static void webots_set_plant(nao_sim_t *s, const nao_plant_t *p)
 {
     mjModel *m = s->m;
     for (int j = 0; j < NAO_JOINT_COUNT; j++) {
-        int a = s->actuator_id[j];
+        const int a = s->actuator_id[j];
         if (a < 0) continue;
-        double *g = m->actuator_gainprm + a * mjNGAIN, *b = m->actuator_biasprm + a * mjNBIAS;
-        double *fr = m->actuator_forcerange + 2 * a;
-        double *stall = m->actuator_user + a * m->nuser_actuator;
+        const actuator_prm_t q = actuator_prm(m, a);
         int dof = m->jnt_dofadr[s->joint_id[j]];
-        double tau = k_wb_tau[j] > 0.0 ? k_wb_tau[j] : fr[1];
         s->servo_p[j] = WB_P_PER_S * p->stiffness_scale;
-        s->servo_vmax[j] = k_wb_vmax[j] > 0.0 ? k_wb_vmax[j] : *stall / -b[2];
+        s->servo_vmax[j] = wb_vmax(j, &q);
         s->servo_kv[j] = NAO_WEBOTS_KV_NMS * p->damping_scale;
-        s->servo_tau[j] = tau * p->torque_scale;
-        g[0] = 1.0;
-        b[0] = b[1] = b[2] = 0.0;
+        s->servo_tau[j] = wb_tau(j, &q) * p->torque_scale;
+        q.gain[0] = 1.0;
+        q.bias[0] = q.bias[1] = q.bias[2] = 0.0;
         m->actuator_forcelimited[a] = 0; /* the clamp is nao_sim_servo_update's (servo_tau) */
         m->actuator_ctrllimited[a] = 0;
         s->servo_armature[j] = m->dof_armature[dof];
