@@ -18,7 +18,7 @@ FUZZ_SECONDS ?= 60
 FUZZ_DIR     := $(BUILD)/fuzz
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS  := -std=c99 -g -O1 -D_POSIX_C_SOURCE=200809L -fsanitize=fuzzer-no-link $(FUZZ_SAN) \
-                -Ifirmware -Isil -I$(SIL_GEN) -Imodels $(SIL_LCM_CFLAGS)
+                -Ifirmware $(SIL_INC) -Imodels $(SIL_LCM_CFLAGS)
 FUZZ_NAMES   :=
 FUZZ_FW      := $(FW_SRCS)
 
