@@ -39,13 +39,25 @@ static void note_anomaly(run_t *r, const char *kind, const char *what, int64_t s
              (long long)seq, (long long)r->expect);
 }
 
-/* An answer (command or telemetry, *what) to frame seq, logged: true if it answers the frame
-   being waited for and none has been taken yet; a repeated, late or future one is counted. */
-static bool expected_answer(run_t *r, const lcm_recv_buf_t *rb, const char *ch, int64_t seq,
-                            bool taken, const char *what)
+typedef enum { ANSWER_COMMAND, ANSWER_TELEMETRY } answer_t;
+
+/* An answer (command or telemetry) to frame seq, logged. True if it answers the frame being
+   waited for and none of its kind has been taken yet: then it is marked taken and its hop
+   stamps (when measured) take when its raw handler was entered and when the kernel had it.
+   A repeated, late or future one is counted. */
+static bool take_answer(run_t *r, const lcm_recv_buf_t *rb, const char *ch, int64_t seq, answer_t kind)
 {
+    const char *what = kind == ANSWER_COMMAND ? "command" : "telemetry";
+    bool *got = kind == ANSWER_COMMAND ? &r->got_cmd : &r->got_tm;
     sim_log_event(r, ch, rb->data, (int)rb->data_size);
-    if (seq == r->expect && !taken) return true;
+    if (seq == r->expect && !*got) {
+        sil_sim_hop_t *h = r->hops ? &r->hops[r->expect] : NULL;
+        int64_t kernel_ns = h ? sil_kernel_stamp_ns(rb->recv_utime, r->rt_offset_ns) : 0;
+        *got = true;
+        if (h && kind == ANSWER_COMMAND) h->cmd_ns = r->rx_ns, h->cmd_kernel_ns = kernel_ns;
+        if (h && kind == ANSWER_TELEMETRY) h->tm_ns = r->rx_ns, h->tm_kernel_ns = kernel_ns;
+        return true;
+    }
     if (seq <= r->expect) { /* every frame before expect was answered already */
         r->n_dup++;
         note_anomaly(r, "duplicate (repeated or late)", what, seq);
@@ -56,29 +68,14 @@ static bool expected_answer(run_t *r, const lcm_recv_buf_t *rb, const char *ch, 
     return false;
 }
 
-/* The hop stamps of an answer taken: when its raw handler was entered, when the kernel had it. */
-static void stamp_answer(const run_t *r, const lcm_recv_buf_t *rb, int64_t *ns, int64_t *kernel_ns)
-{
-    *ns = r->rx_ns;
-    *kernel_ns = sil_kernel_stamp_ns(rb->recv_utime, r->rt_offset_ns);
-}
-
 static void on_command(const lcm_recv_buf_t *rb, const char *ch, const sil_command_t *m, void *u)
 {
-    run_t *r = u;
-    if (!expected_answer(r, rb, ch, m->seq, r->got_cmd, "command")) return;
-    r->cmd = *m;
-    r->got_cmd = true;
-    if (r->hops) stamp_answer(r, rb, &r->hops[r->expect].cmd_ns, &r->hops[r->expect].cmd_kernel_ns);
+    if (take_answer(u, rb, ch, m->seq, ANSWER_COMMAND)) ((run_t *)u)->cmd = *m;
 }
 
 static void on_telemetry(const lcm_recv_buf_t *rb, const char *ch, const sil_telemetry_t *m, void *u)
 {
-    run_t *r = u;
-    if (!expected_answer(r, rb, ch, m->seq, r->got_tm, "telemetry")) return;
-    r->tm = *m;
-    r->got_tm = true;
-    if (r->hops) stamp_answer(r, rb, &r->hops[r->expect].tm_ns, &r->hops[r->expect].tm_kernel_ns);
+    if (take_answer(u, rb, ch, m->seq, ANSWER_TELEMETRY)) ((run_t *)u)->tm = *m;
 }
 
 static void on_ready(const lcm_recv_buf_t *rb, const char *ch, const sil_ready_t *m, void *u)
