@@ -28,6 +28,39 @@ static int fail(qpos_csv_t *log, FILE *f, char *line, char *err, size_t err_len,
     return -1;
 }
 
+/* Row line into row (n_cols numbers, comma-separated). Returns 0, or -1 with the reason in
+ * msg (", column C: ..." continues the line's location). */
+static int parse_row(const char *line, double *row, int n_cols, char *msg, size_t msg_len)
+{
+    const char *p = line;
+    for (int c = 0; c < n_cols; c++) {
+        char *end = NULL;
+        errno = 0;
+        double v = strtod(p, &end);
+        if (end == p || errno != 0 || !isfinite(v)) {
+            snprintf(msg, msg_len, ", column %d: not a finite number", c + 1);
+            return -1;
+        }
+        row[c] = v;
+        p = end;
+        if (c + 1 < n_cols) {
+            if (*p != ',') {
+                snprintf(msg, msg_len, ", column %d: too few fields (%d wanted)", c + 1, n_cols);
+                return -1;
+            }
+            p++;
+        }
+    }
+    while (*p == ' ' || *p == '\r' || *p == '\n') {
+        p++;
+    }
+    if (*p != '\0') {
+        snprintf(msg, msg_len, "too many fields");
+        return -1;
+    }
+    return 0;
+}
+
 int qpos_csv_load(const char *path, int nq, qpos_csv_t *log, char *err, size_t err_len)
 {
     char msg[160];
@@ -73,31 +106,8 @@ int qpos_csv_load(const char *path, int nq, qpos_csv_t *log, char *err, size_t e
             log->data = grown;
         }
         double *row = log->data + (size_t)log->n_rows * (size_t)log->n_cols;
-        const char *p = line;
-        for (int c = 0; c < log->n_cols; c++) {
-            char *end = NULL;
-            errno = 0;
-            double v = strtod(p, &end);
-            if (end == p || errno != 0 || !isfinite(v)) {
-                snprintf(msg, sizeof msg, ", column %d: not a finite number", c + 1);
-                return fail(log, f, line, err, err_len, path, line_no, msg);
-            }
-            row[c] = v;
-            p = end;
-            if (c + 1 < log->n_cols) {
-                if (*p != ',') {
-                    snprintf(msg, sizeof msg, ", column %d: too few fields (%d wanted)", c + 1,
-                             log->n_cols);
-                    return fail(log, f, line, err, err_len, path, line_no, msg);
-                }
-                p++;
-            }
-        }
-        while (*p == ' ' || *p == '\r' || *p == '\n') {
-            p++;
-        }
-        if (*p != '\0') {
-            return fail(log, f, line, err, err_len, path, line_no, "too many fields");
+        if (parse_row(line, row, log->n_cols, msg, sizeof msg) != 0) {
+            return fail(log, f, line, err, err_len, path, line_no, msg);
         }
         if (log->n_rows > 0 && !(row[0] > row[-log->n_cols])) {
             return fail(log, f, line, err, err_len, path, line_no, "t_s does not increase");
@@ -146,23 +156,4 @@ int qpos_csv_nearest(const qpos_csv_t *log, double t_s)
         lo--;
     }
     return lo;
-}
-
-void qpos_csv_push_arrow(const mjData *d, mjvScene *scn, int site, const double f_n[3],
-                         double base_m, double m_per_n)
-{
-    const double mag = sqrt(f_n[0] * f_n[0] + f_n[1] * f_n[1] + f_n[2] * f_n[2]);
-    if (scn->ngeom >= scn->maxgeom || !(mag > 0.0)) {
-        return;
-    }
-    const double len = base_m + m_per_n * mag;
-    const mjtNum *p = d->site_xpos + 3 * site;
-    const float rgba[4] = {0.9f, 0.1f, 0.1f, 1.0f};
-    const mjtNum zero[3] = {0.0, 0.0, 0.0};
-    mjvGeom *g = scn->geoms + scn->ngeom;
-    mjv_initGeom(g, mjGEOM_ARROW, zero, p, NULL, rgba);
-    mjv_makeConnector(g, mjGEOM_ARROW, 0.025, p[0], p[1], p[2], p[0] + len * f_n[0] / mag,
-                      p[1] + len * f_n[1] / mag, p[2] + len * f_n[2] / mag);
-    g->category = mjCAT_DECOR;
-    scn->ngeom++;
 }

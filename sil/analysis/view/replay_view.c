@@ -17,6 +17,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,7 +25,9 @@
 #include <GLFW/glfw3.h>
 #include <mujoco/mujoco.h>
 
+#include "mjscene.h"
 #include "qpos_csv.h"
+#include "view_args.h"
 
 #define VIEW_ARROW_BASE_M 0.30 /* as sil-video */
 #define VIEW_ARROW_M_PER_N 0.02
@@ -32,12 +35,7 @@
 #define VIEW_SPEED_MAX 64.0
 
 typedef struct {
-    mjModel *m;
-    mjData *d;
-    mjvCamera cam;
-    mjvOption opt;
-    mjvScene scn;
-    mjrContext con;
+    mjscene_t s; /* model, data, camera, scene and render context */
     qpos_csv_t qpos;
     int n_push;          /* rows of push, 0 without --ticks */
     double *push;        /* n_push x 4: t_s, fx, fy, fz */
@@ -220,14 +218,14 @@ static void on_move(GLFWwindow *w, double x, double y)
     } else {
         action = shift ? mjMOUSE_ROTATE_H : mjMOUSE_ROTATE_V;
     }
-    mjv_moveCamera(V.m, action, dx / height, dy / height, &V.scn, &V.cam);
+    mjv_moveCamera(V.s.m, action, dx / height, dy / height, &V.s.scn, &V.s.cam);
 }
 
 static void on_scroll(GLFWwindow *w, double xoff, double yoff)
 {
     (void)w;
     (void)xoff;
-    mjv_moveCamera(V.m, mjMOUSE_ZOOM, 0.0, -0.05 * yoff, &V.scn, &V.cam);
+    mjv_moveCamera(V.s.m, mjMOUSE_ZOOM, 0.0, -0.05 * yoff, &V.s.scn, &V.s.cam);
 }
 
 static void on_glfw_error(int code, const char *text)
@@ -236,70 +234,119 @@ static void on_glfw_error(int code, const char *text)
     fprintf(stderr, "sil-replay-view: GLFW: %s\n", text);
 }
 
-int main(int argc, char **argv)
+/* ------------------------------------------------------------------ arguments */
+
+#define VIEW_USAGE "sil-replay-view --model scene.xml --qpos qpos.csv [--ticks ticks.csv] " \
+                   "[--push-site SITE] [--speed X] [--start S] [--frames N]"
+
+typedef struct {
+    const char *model, *qpos, *ticks, *site;
+    double speed, start_s;
+    long frames;
+} replay_args_t;
+
+static void set_site(void *p, const char *val)
 {
-    const char *model = NULL, *qpos = NULL, *ticks = NULL, *site = NULL;
-    double speed = 1.0, start_s = -INFINITY;
-    long frames = -1;
-    for (int i = 1; i < argc; i += 2) {
-        if (i + 1 >= argc) {
-            die(2, "option needs a value", argv[i]);
-        }
-        const char *o = argv[i], *val = argv[i + 1];
-        char *end = NULL;
-        if (strcmp(o, "--model") == 0) {
-            model = val;
-        } else if (strcmp(o, "--qpos") == 0) {
-            qpos = val;
-        } else if (strcmp(o, "--ticks") == 0) {
-            ticks = val;
-        } else if (strcmp(o, "--push-site") == 0) {
-            site = val[0] ? val : NULL;
-        } else if (strcmp(o, "--speed") == 0) {
-            speed = strtod(val, &end);
-            if (end == val || *end != '\0' || !(speed >= VIEW_SPEED_MIN && speed <= VIEW_SPEED_MAX)) {
-                die(2, "--speed must be a number from 1/64 to 64", val);
-            }
-        } else if (strcmp(o, "--start") == 0) {
-            start_s = strtod(val, &end);
-            if (end == val || *end != '\0' || !isfinite(start_s)) {
-                die(2, "--start must be a time in seconds", val);
-            }
-        } else if (strcmp(o, "--frames") == 0) {
-            frames = strtol(val, &end, 10);
-            if (end == val || *end != '\0' || frames < 1) {
-                die(2, "--frames must be a positive count", val);
-            }
-        } else {
-            die(2, "unknown option (usage: sil-replay-view --model scene.xml --qpos qpos.csv "
-                   "[--ticks ticks.csv] [--push-site SITE] [--speed X] [--start S] [--frames N])", o);
-        }
+    replay_args_t *a = p;
+    a->site = val[0] ? val : NULL;
+}
+
+static void set_speed(void *p, const char *val)
+{
+    replay_args_t *a = p;
+    char *end = NULL;
+    a->speed = strtod(val, &end);
+    if (end == val || *end != '\0' || !(a->speed >= VIEW_SPEED_MIN && a->speed <= VIEW_SPEED_MAX)) {
+        die(2, "--speed must be a number from 1/64 to 64", val);
     }
-    if (model == NULL || qpos == NULL) {
-        die(2, "usage", "sil-replay-view --model scene.xml --qpos qpos.csv [--ticks ticks.csv] "
-                        "[--push-site SITE] [--speed X] [--start S] [--frames N]");
+}
+
+static void set_start(void *p, const char *val)
+{
+    replay_args_t *a = p;
+    char *end = NULL;
+    a->start_s = strtod(val, &end);
+    if (end == val || *end != '\0' || !isfinite(a->start_s)) {
+        die(2, "--start must be a time in seconds", val);
     }
+}
+
+static void set_frames(void *p, const char *val)
+{
+    replay_args_t *a = p;
+    char *end = NULL;
+    a->frames = strtol(val, &end, 10);
+    if (end == val || *end != '\0' || a->frames < 1) {
+        die(2, "--frames must be a positive count", val);
+    }
+}
+
+static void missing_value(const char *name)
+{
+    die(2, "option needs a value", name);
+}
+
+static void unknown_option(const char *name)
+{
+    die(2, "unknown option (usage: " VIEW_USAGE ")", name);
+}
+
+#define ARG_STR(name, field) {name, VIEW_ARG_STR, offsetof(replay_args_t, field), NULL}
+#define ARG_SET(name, fn) {name, VIEW_ARG_SET, 0, fn}
+static const view_arg_t replay_options[] = {
+    ARG_STR("--model", model),
+    ARG_STR("--qpos", qpos),
+    ARG_STR("--ticks", ticks),
+    ARG_SET("--push-site", set_site),
+    ARG_SET("--speed", set_speed),
+    ARG_SET("--start", set_start),
+    ARG_SET("--frames", set_frames),
+    {NULL, VIEW_ARG_STR, 0, NULL},
+};
+#undef ARG_STR
+#undef ARG_SET
+
+static void parse_args(int argc, char **argv, replay_args_t *a)
+{
+    static const view_args_spec_t spec = {replay_options, NULL, missing_value, unknown_option};
+    memset(a, 0, sizeof *a);
+    a->speed = 1.0;
+    a->start_s = -INFINITY;
+    a->frames = -1;
+    view_args_parse(&spec, argc, argv, a);
+    if (a->model == NULL || a->qpos == NULL) {
+        die(2, "usage", VIEW_USAGE);
+    }
+}
+
+/* ------------------------------------------------------------------ main */
+
+/* The model, the run's qpos.csv and (with --ticks and --push-site) its pushes. */
+static void load_run(const replay_args_t *a)
+{
     char err[1000] = "";
-    V.m = mj_loadXML(model, NULL, err, (int)sizeof err);
-    if (V.m == NULL) {
-        die(2, model, err);
+    if (mjscene_load(&V.s, a->model, err, (int)sizeof err) != 0) {
+        die(2, a->model, err);
     }
-    V.d = mj_makeData(V.m);
-    if (qpos_csv_load(qpos, V.m->nq, &V.qpos, err, sizeof err) != 0) {
+    if (qpos_csv_load(a->qpos, V.s.m->nq, &V.qpos, err, sizeof err) != 0) {
         die(2, err, "");
     }
     V.push_site = -1;
-    if (start_s != -INFINITY && qpos_csv_nearest(&V.qpos, start_s) < 0) {
-        die(2, "--start lies outside the run", qpos);
+    if (a->start_s != -INFINITY && qpos_csv_nearest(&V.qpos, a->start_s) < 0) {
+        die(2, "--start lies outside the run", a->qpos);
     }
-    if (ticks != NULL && site != NULL) {
-        V.push_site = mj_name2id(V.m, mjOBJ_SITE, site);
+    if (a->ticks != NULL && a->site != NULL) {
+        V.push_site = mj_name2id(V.s.m, mjOBJ_SITE, a->site);
         if (V.push_site < 0) {
-            die(2, "the model has no site named", site);
+            die(2, "the model has no site named", a->site);
         }
-        load_push(ticks, &V);
+        load_push(a->ticks, &V);
     }
+}
 
+/* The window, its GL context current; exits 1 without a display. */
+static GLFWwindow *open_window(void)
+{
     const char *display = getenv("DISPLAY"), *wayland = getenv("WAYLAND_DISPLAY");
     if ((display == NULL || !display[0]) && (wayland == NULL || !wayland[0])) {
         die(1, "DISPLAY is not set, so there is no display to open the viewer on",
@@ -317,36 +364,55 @@ int main(int argc, char **argv)
     }
     glfwMakeContextCurrent(win);
     glfwSwapInterval(1);
-
-    mjv_defaultCamera(&V.cam);
-    mjv_defaultOption(&V.opt);
-    mjv_defaultScene(&V.scn);
-    mjr_defaultContext(&V.con);
-    mjv_makeScene(V.m, &V.scn, 2000);
-    mjr_makeContext(V.m, &V.con, mjFONTSCALE_150);
-    /* start looking at the robot from the side, like the videos of an x push */
-    mju_copy(V.d->qpos, qpos_csv_row(&V.qpos, 0) + 1, V.m->nq);
-    mj_forward(V.m, V.d);
-    V.cam.type = mjCAMERA_FREE;
-    V.cam.azimuth = 120.0;
-    V.cam.elevation = -12.0;
-    V.cam.distance = 1.6;
-    mju_copy3(V.cam.lookat, V.d->subtree_com);
-
     glfwSetKeyCallback(win, on_key);
     glfwSetMouseButtonCallback(win, on_button);
     glfwSetCursorPosCallback(win, on_move);
     glfwSetScrollCallback(win, on_scroll);
+    return win;
+}
 
-    V.t_s = start_s == -INFINITY ? t_first(&V) : start_s;
-    V.speed = speed;
+/* The pose at V.t_s, its push, and the status and help overlays. */
+static void draw(GLFWwindow *win)
+{
+    static const char *help = "space  pause / play\nright / left  step one tick\nup / down  speed x2 / /2\n"
+                              "home  restart\nmouse  rotate, move (right), zoom (scroll)\nesc  quit";
+    char status[200];
+    const int r = qpos_csv_nearest(&V.qpos, V.t_s);
+    mjscene_pose(&V.s, qpos_csv_row(&V.qpos, r < 0 ? 0 : r) + 1);
+
+    mjrRect vp = {0, 0, 0, 0};
+    glfwGetFramebufferSize(win, &vp.width, &vp.height);
+    mjscene_update(&V.s);
+    const double *f = push_at(&V, V.t_s);
+    if (f != NULL && V.push_site >= 0) {
+        mjscene_push_arrow(&V.s, V.push_site, f, 0.0, VIEW_ARROW_BASE_M, VIEW_ARROW_M_PER_N);
+    }
+    mjr_render(vp, &V.s.scn, &V.s.con);
+    snprintf(status, sizeof status, "t = %.2f s of %.2f s (tick %.0f ms)\nspeed %gx%s%s", V.t_s,
+             t_last(&V), 1e3 * t_tick(&V), V.speed, V.paused ? "   PAUSED" : "",
+             f != NULL && (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) ? "   PUSH" : "");
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, vp, status, NULL, &V.s.con);
+    mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, vp, help, NULL, &V.s.con);
+}
+
+int main(int argc, char **argv)
+{
+    replay_args_t a;
+    parse_args(argc, argv, &a);
+    load_run(&a);
+    GLFWwindow *win = open_window();
+    mjscene_make(&V.s, mjFONTSCALE_150);
+    /* start looking at the robot from the side, like the videos of an x push */
+    mjscene_pose(&V.s, qpos_csv_row(&V.qpos, 0) + 1);
+    mjscene_camera(&V.s, 120.0, -12.0, 1.6);
+    mjscene_look_at(&V.s, NULL);
+
+    V.t_s = a.start_s == -INFINITY ? t_first(&V) : a.start_s;
+    V.speed = a.speed;
     V.paused = 0;
     double wall = glfwGetTime();
     long drawn = 0;
-    char status[200];
-    const char *help = "space  pause / play\nright / left  step one tick\nup / down  speed x2 / /2\n"
-                       "home  restart\nmouse  rotate, move (right), zoom (scroll)\nesc  quit";
-    while (!glfwWindowShouldClose(win) && (frames < 0 || drawn < frames)) {
+    while (!glfwWindowShouldClose(win) && (a.frames < 0 || drawn < a.frames)) {
         const double now = glfwGetTime();
         if (!V.paused) {
             V.t_s += (now - wall) * V.speed;
@@ -356,35 +422,16 @@ int main(int argc, char **argv)
             }
         }
         wall = now;
-        const int r = qpos_csv_nearest(&V.qpos, V.t_s);
-        mju_copy(V.d->qpos, qpos_csv_row(&V.qpos, r < 0 ? 0 : r) + 1, V.m->nq);
-        mj_forward(V.m, V.d);
-
-        mjrRect vp = {0, 0, 0, 0};
-        glfwGetFramebufferSize(win, &vp.width, &vp.height);
-        mjv_updateScene(V.m, V.d, &V.opt, NULL, &V.cam, mjCAT_ALL, &V.scn);
-        const double *f = push_at(&V, V.t_s);
-        if (f != NULL && V.push_site >= 0) {
-            qpos_csv_push_arrow(V.d, &V.scn, V.push_site, f, VIEW_ARROW_BASE_M, VIEW_ARROW_M_PER_N);
-        }
-        mjr_render(vp, &V.scn, &V.con);
-        snprintf(status, sizeof status, "t = %.2f s of %.2f s (tick %.0f ms)\nspeed %gx%s%s", V.t_s,
-                 t_last(&V), 1e3 * t_tick(&V), V.speed, V.paused ? "   PAUSED" : "",
-                 f != NULL && (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) ? "   PUSH" : "");
-        mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, vp, status, NULL, &V.con);
-        mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, vp, help, NULL, &V.con);
+        draw(win);
         glfwSwapBuffers(win);
         glfwPollEvents();
         drawn++;
     }
 
-    mjv_freeScene(&V.scn);
-    mjr_freeContext(&V.con);
+    mjscene_free(&V.s);
     glfwDestroyWindow(win);
     glfwTerminate();
     qpos_csv_free(&V.qpos);
     free(V.push);
-    mj_deleteData(V.d);
-    mj_deleteModel(V.m);
     return 0;
 }

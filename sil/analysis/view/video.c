@@ -6,7 +6,8 @@
  * (default stdout): width x height x 3 bytes, RGB, top row first, i.e. the input of
  * `ffmpeg -f rawvideo -pix_fmt rgb24 -s WxH -i -`. sil/analysis/nao_sil/report/video.py drives it.
  *
- * Headless, like render.c: OSMesa (software GL), MuJoCo's offscreen framebuffer.
+ * Headless, like render.c: OSMesa (software GL, offscreen.c), MuJoCo's offscreen framebuffer;
+ * the scene set-up is mjscene.c's.
  *
  * usage:
  *   sil-video --model scene.xml --qpos qpos.csv --frames frames.tsv [--out FILE|-]
@@ -21,14 +22,15 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <GL/osmesa.h>
-#include <mujoco/mujoco.h>
-
+#include "mjscene.h"
+#include "offscreen.h"
 #include "qpos_csv.h"
+#include "view_args.h"
 
 #define VIDEO_MAX_SIDE_PX 2048
 #define VIDEO_CAPTIONS 3
@@ -67,6 +69,19 @@ static double parse_double(const char *s, const char *what)
     return v;
 }
 
+/* "bad --width: VALUE" */
+static double parse_option_number(const char *val, const char *name)
+{
+    char what[64];
+    snprintf(what, sizeof what, "bad %s", name);
+    return parse_double(val, what);
+}
+
+static void missing_value(const char *name)
+{
+    die("option needs a value", name);
+}
+
 static void usage(void)
 {
     fprintf(stderr, "usage: sil-video --model FILE.xml --qpos qpos.csv --frames frames.tsv "
@@ -77,8 +92,49 @@ static void usage(void)
     exit(2);
 }
 
+static void unknown_option(const char *name)
+{
+    (void)name;
+    usage();
+}
+
+static void set_lookat(void *p, const char *val)
+{
+    video_args_t *a = p;
+    char *end = NULL;
+    const char *s = val;
+    for (int k = 0; k < 3; k++) {
+        errno = 0;
+        a->lookat_m[k] = strtod(s, &end);
+        if (end == s || errno != 0 || !isfinite(a->lookat_m[k]) || *end != (k < 2 ? ',' : '\0')) {
+            die("--lookat needs x,y,z", val);
+        }
+        s = end + 1;
+    }
+    a->have_lookat = 1;
+}
+
+#define ARG(name, kind, field) {name, kind, offsetof(video_args_t, field), NULL}
+static const view_arg_t video_options[] = {
+    ARG("--model", VIEW_ARG_STR, model_path),
+    ARG("--qpos", VIEW_ARG_STR, qpos_path),
+    ARG("--frames", VIEW_ARG_STR, frames_path),
+    ARG("--out", VIEW_ARG_STR, out_path),
+    ARG("--push-site", VIEW_ARG_STR, push_site),
+    ARG("--width", VIEW_ARG_INT, width_px),
+    ARG("--height", VIEW_ARG_INT, height_px),
+    ARG("--azimuth", VIEW_ARG_NUM, azimuth_deg),
+    ARG("--elevation", VIEW_ARG_NUM, elevation_deg),
+    ARG("--distance", VIEW_ARG_NUM, distance_m),
+    {"--lookat", VIEW_ARG_SET, 0, set_lookat},
+    {NULL, VIEW_ARG_STR, 0, NULL},
+};
+#undef ARG
+
 static void parse_args(int argc, char **argv, video_args_t *a)
 {
+    static const view_args_spec_t spec = {video_options, parse_option_number, missing_value,
+                                          unknown_option};
     memset(a, 0, sizeof *a);
     a->out_path = "-";
     a->width_px = 480;
@@ -86,49 +142,7 @@ static void parse_args(int argc, char **argv, video_args_t *a)
     a->azimuth_deg = 90.0;
     a->elevation_deg = -8.0;
     a->distance_m = 1.3;
-    for (int i = 1; i < argc; i += 2) {
-        const char *opt = argv[i];
-        if (i + 1 >= argc) {
-            die("option needs a value", opt);
-        }
-        const char *val = argv[i + 1];
-        if (strcmp(opt, "--model") == 0) {
-            a->model_path = val;
-        } else if (strcmp(opt, "--qpos") == 0) {
-            a->qpos_path = val;
-        } else if (strcmp(opt, "--frames") == 0) {
-            a->frames_path = val;
-        } else if (strcmp(opt, "--out") == 0) {
-            a->out_path = val;
-        } else if (strcmp(opt, "--push-site") == 0) {
-            a->push_site = val;
-        } else if (strcmp(opt, "--width") == 0) {
-            a->width_px = (int)parse_double(val, "bad --width");
-        } else if (strcmp(opt, "--height") == 0) {
-            a->height_px = (int)parse_double(val, "bad --height");
-        } else if (strcmp(opt, "--azimuth") == 0) {
-            a->azimuth_deg = parse_double(val, "bad --azimuth");
-        } else if (strcmp(opt, "--elevation") == 0) {
-            a->elevation_deg = parse_double(val, "bad --elevation");
-        } else if (strcmp(opt, "--distance") == 0) {
-            a->distance_m = parse_double(val, "bad --distance");
-        } else if (strcmp(opt, "--lookat") == 0) {
-            char *end = NULL;
-            const char *p = val;
-            for (int k = 0; k < 3; k++) {
-                errno = 0;
-                a->lookat_m[k] = strtod(p, &end);
-                if (end == p || errno != 0 || !isfinite(a->lookat_m[k]) ||
-                    *end != (k < 2 ? ',' : '\0')) {
-                    die("--lookat needs x,y,z", val);
-                }
-                p = end + 1;
-            }
-            a->have_lookat = 1;
-        } else {
-            usage();
-        }
-    }
+    view_args_parse(&spec, argc, argv, a);
     if (a->model_path == NULL || a->qpos_path == NULL || a->frames_path == NULL) {
         usage();
     }
@@ -203,83 +217,96 @@ static int parse_frame(char *line, frame_t *fr, const char **why)
     return 0;
 }
 
-int main(int argc, char **argv)
-{
-    video_args_t a;
-    parse_args(argc, argv, &a);
-
-    char err[1000] = "";
-    mjModel *m = mj_loadXML(a.model_path, NULL, err, (int)sizeof err);
-    if (m == NULL) {
-        die(a.model_path, err);
-    }
-    mjData *d = mj_makeData(m);
+/* The model, the run's qpos.csv, the push site, the frame list and the output. */
+typedef struct {
+    mjscene_t s;
+    offscreen_t off;
     qpos_csv_t log;
-    if (qpos_csv_load(a.qpos_path, m->nq, &log, err, sizeof err) != 0) {
+    int push_site;
+    FILE *frames, *out;
+} video_t;
+
+static void video_open(video_t *v, const video_args_t *a)
+{
+    char err[1000] = "";
+    if (mjscene_load(&v->s, a->model_path, err, (int)sizeof err) != 0) {
+        die(a->model_path, err);
+    }
+    if (qpos_csv_load(a->qpos_path, v->s.m->nq, &v->log, err, sizeof err) != 0) {
         die(err, "");
     }
-    int push_site = -1;
-    if (a.push_site != NULL) {
-        push_site = mj_name2id(m, mjOBJ_SITE, a.push_site);
-        if (push_site < 0) {
-            die("the model has no site named", a.push_site);
+    v->push_site = -1;
+    if (a->push_site != NULL) {
+        v->push_site = mj_name2id(v->s.m, mjOBJ_SITE, a->push_site);
+        if (v->push_site < 0) {
+            die("the model has no site named", a->push_site);
         }
     }
-    FILE *frames = fopen(a.frames_path, "r");
-    if (frames == NULL) {
-        die(a.frames_path, strerror(errno));
+    v->frames = fopen(a->frames_path, "r");
+    if (v->frames == NULL) {
+        die(a->frames_path, strerror(errno));
     }
-    FILE *out = strcmp(a.out_path, "-") == 0 ? stdout : fopen(a.out_path, "wb");
-    if (out == NULL) {
-        die(a.out_path, strerror(errno));
+    v->out = strcmp(a->out_path, "-") == 0 ? stdout : fopen(a->out_path, "wb");
+    if (v->out == NULL) {
+        die(a->out_path, strerror(errno));
     }
-
-    OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, NULL);
-    if (ctx == NULL) {
-        die("OSMesaCreateContextExt failed (is libosmesa6 installed?)", "");
-    }
-    const int w = a.width_px, h = a.height_px;
-    unsigned char *osbuf = malloc((size_t)w * (size_t)h * 4u);
-    unsigned char *frame = malloc((size_t)w * (size_t)h * 3u);
-    unsigned char *flipped = malloc((size_t)w * (size_t)h * 3u);
-    if (osbuf == NULL || frame == NULL || flipped == NULL) {
-        die("out of memory", "");
-    }
-    if (!OSMesaMakeCurrent(ctx, osbuf, GL_UNSIGNED_BYTE, w, h)) {
-        die("OSMesaMakeCurrent failed", "");
-    }
-    m->vis.global.offwidth = w;
-    m->vis.global.offheight = h;
+    mjModel *m = v->s.m;
     m->vis.quality.shadowsize = VIDEO_SHADOW_PX;
     m->vis.quality.offsamples = VIDEO_MSAA;
     m->vis.quality.numslices = VIDEO_SLICES;
     m->vis.quality.numstacks = VIDEO_STACKS;
-
-    mjvScene scn;
-    mjvCamera cam;
-    mjvOption opt;
-    mjrContext con;
-    mjv_defaultScene(&scn);
-    mjv_defaultCamera(&cam);
-    mjv_defaultOption(&opt);
-    mjr_defaultContext(&con);
-    mjv_makeScene(m, &scn, 2000);
-    mjr_makeContext(m, &con, mjFONTSCALE_100);
-    mjr_setBuffer(mjFB_OFFSCREEN, &con);
-    if (con.currentBuffer != mjFB_OFFSCREEN || con.offWidth < w || con.offHeight < h) {
-        die("offscreen framebuffer not available", "");
+    const char *why = offscreen_open(&v->off, &v->s, a->width_px, a->height_px, mjFONTSCALE_100);
+    if (why != NULL) {
+        die(why, "");
     }
-    scn.flags[mjRND_REFLECTION] = 0; /* the floor's faint reflection: a fifth of the cost */
-    cam.type = mjCAMERA_FREE;
-    cam.azimuth = a.azimuth_deg;
-    cam.elevation = a.elevation_deg;
-    cam.distance = a.distance_m;
+    v->s.scn.flags[mjRND_REFLECTION] = 0; /* the floor's faint reflection: a fifth of the cost */
+    mjscene_camera(&v->s, a->azimuth_deg, a->elevation_deg, a->distance_m);
+}
 
+/* Draw frame fr (the first: n_frames 0) into rgb, top row first. */
+static void draw_frame(video_t *v, const video_args_t *a, const frame_t *fr, int n_frames,
+                       const char *where, unsigned char *rgb)
+{
+    const int r = qpos_csv_nearest(&v->log, fr->t_s);
+    if (r < 0) {
+        die(where, "time outside the run's qpos.csv");
+    }
+    mjscene_pose(&v->s, qpos_csv_row(&v->log, r) + 1);
+    if (n_frames == 0) {
+        mjscene_look_at(&v->s, a->have_lookat ? a->lookat_m : NULL);
+    }
+    mjrRect vp = {0, 0, a->width_px, a->height_px};
+    mjscene_update(&v->s);
+    if (v->push_site >= 0) {
+        mjscene_push_arrow(&v->s, v->push_site, fr->force_n, 0.0, VIDEO_ARROW_BASE_M,
+                           VIDEO_ARROW_M_PER_N);
+    }
+    mjr_render(vp, &v->s.scn, &v->s.con);
+    static const int grid[VIDEO_CAPTIONS] = {mjGRID_TOPLEFT, mjGRID_TOPRIGHT, mjGRID_BOTTOMLEFT};
+    for (int c = 0; c < VIDEO_CAPTIONS; c++) {
+        if (fr->caption[c][0] != '\0') {
+            mjr_overlay(mjFONT_NORMAL, grid[c], vp, fr->caption[c], NULL, &v->s.con);
+        }
+    }
+    offscreen_read(&v->off, &v->s, rgb, (size_t)a->width_px * 3u);
+}
+
+int main(int argc, char **argv)
+{
+    video_args_t a;
+    parse_args(argc, argv, &a);
+    video_t v;
+    video_open(&v, &a);
+    const size_t frame_len = (size_t)a.width_px * (size_t)a.height_px * 3u;
+    unsigned char *rgb = malloc(frame_len);
+    if (rgb == NULL) {
+        die("out of memory", "");
+    }
     char *line = NULL;
     size_t cap = 0;
     int line_no = 0, n_frames = 0;
     frame_t fr;
-    while (getline(&line, &cap, frames) > 0) {
+    while (getline(&line, &cap, v.frames) > 0) {
         line_no++;
         const char *why = NULL;
         char where[1100];
@@ -287,61 +314,24 @@ int main(int argc, char **argv)
         if (parse_frame(line, &fr, &why) != 0) {
             die(where, why);
         }
-        const int r = qpos_csv_nearest(&log, fr.t_s);
-        if (r < 0) {
-            die(where, "time outside the run's qpos.csv");
-        }
-        mju_copy(d->qpos, qpos_csv_row(&log, r) + 1, m->nq);
-        mju_zero(d->qvel, m->nv);
-        mj_forward(m, d);
-        if (n_frames == 0) {
-            if (a.have_lookat) {
-                mju_copy3(cam.lookat, a.lookat_m);
-            } else {
-                mju_copy3(cam.lookat, d->subtree_com); /* the robot's CoM (world body massless) */
-            }
-        }
-        mjrRect vp = {0, 0, w, h};
-        mjv_updateScene(m, d, &opt, NULL, &cam, mjCAT_ALL, &scn);
-        if (push_site >= 0) {
-            qpos_csv_push_arrow(d, &scn, push_site, fr.force_n, VIDEO_ARROW_BASE_M,
-                                VIDEO_ARROW_M_PER_N);
-        }
-        mjr_render(vp, &scn, &con);
-        static const int grid[VIDEO_CAPTIONS] = {mjGRID_TOPLEFT, mjGRID_TOPRIGHT, mjGRID_BOTTOMLEFT};
-        for (int c = 0; c < VIDEO_CAPTIONS; c++) {
-            if (fr.caption[c][0] != '\0') {
-                mjr_overlay(mjFONT_NORMAL, grid[c], vp, fr.caption[c], NULL, &con);
-            }
-        }
-        mjr_readPixels(frame, NULL, vp, &con);
-        for (int y = 0; y < h; y++) { /* GL rows are bottom-up */
-            memcpy(flipped + (size_t)y * (size_t)w * 3u, frame + (size_t)(h - 1 - y) * (size_t)w * 3u,
-                   (size_t)w * 3u);
-        }
-        if (fwrite(flipped, 1, (size_t)w * (size_t)h * 3u, out) != (size_t)w * (size_t)h * 3u) {
+        draw_frame(&v, &a, &fr, n_frames, where, rgb);
+        if (fwrite(rgb, 1, frame_len, v.out) != frame_len) {
             die(strcmp(a.out_path, "-") == 0 ? "cannot write a frame to stdout (did ffmpeg stop?)"
                                              : a.out_path, strerror(errno));
         }
         n_frames++;
     }
     free(line);
-    fclose(frames);
+    fclose(v.frames);
     if (n_frames == 0) {
         die(a.frames_path, "no frames");
     }
-    if (fflush(out) != 0 || (out != stdout && fclose(out) != 0)) {
+    if (fflush(v.out) != 0 || (v.out != stdout && fclose(v.out) != 0)) {
         die(a.out_path, strerror(errno));
     }
-
-    free(flipped);
-    free(frame);
-    qpos_csv_free(&log);
-    mjr_freeContext(&con);
-    mjv_freeScene(&scn);
-    OSMesaDestroyContext(ctx);
-    free(osbuf);
-    mj_deleteData(d);
-    mj_deleteModel(m);
+    free(rgb);
+    qpos_csv_free(&v.log);
+    mjscene_free(&v.s);
+    offscreen_close(&v.off);
     return 0;
 }
