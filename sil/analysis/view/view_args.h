@@ -22,7 +22,8 @@ typedef struct {
 
 typedef struct {
     const view_arg_t *table;
-    double (*number)(const char *val, const char *name); /* the number, or exits */
+    double (*number)(const char *val, const char *name); /* the number, or exits (NULL:   */
+                                                         /* the table has no NUM or INT)  */
     void (*missing)(const char *name);                   /* an option without a value: exits */
     void (*unknown)(const char *name);                   /* not in the table: exits */
 } view_args_spec_t;
