@@ -79,7 +79,7 @@ int main(int argc, char **argv)
         CHECK(j == NAO_R_HIP_YAW_PITCH || (pin[j] >= 0 && !s.m->eq_active[pin[j]]),
               "%s: no inactive equality %s", scene, n);
     }
-    /* stand up under the controller, as the bench does (sil/bench/sim_node.c run_loop) */
+    /* stand up under the controller, as the bench does (sil/bench/sim_loop.c sim_run_loop) */
     static ctl_params_t p;
     static ctl_state_t st;
     ctl_params_default(&p);
