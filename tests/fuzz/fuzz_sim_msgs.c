@@ -1,5 +1,5 @@
 /* Fuzz target: the simulator node's message decoding (sil_decode_command, _telemetry,
- * _ready, _stats of sil/transport/sil_msg.c, as sil/bench/sim_node.c uses them). Input: the records of
+ * _ready, _stats of sil/transport/sil_msg.c, as sil-sim (sil/bench/sim_link.c) uses them). Input: the records of
  * msg_records.h, channel & 3 choosing the type in that order. Properties (besides
  * msg_records.h's): an accepted message's fields are in range (seq and counts >= 0, a
  * positive tick). */
