@@ -106,6 +106,7 @@ SIL_JAVA_CHECK := $(BUILD)/tests/sil/java/LcmLogCheck.class
 $(SIL_JAVA_CHECK): tests/sil/LcmLogCheck.java $(SIL_JAR)
 	@mkdir -p $(@D)
 	$(Q)$(JAVAC) -nowarn -encoding UTF-8 -cp $(LCM_JAVA_JAR):$(SIL_JAR) -d $(@D) $<
+ALL_TARGETS += $(SIL_JAVA_CHECK)
 
 .PHONY: spy replay
 SPEED ?= 1
