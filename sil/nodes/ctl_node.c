@@ -25,8 +25,8 @@
 
 static void sil_ctl_close(sil_ctl_node_t *n)
 {
-    if (n->lcm_tx && n->lcm_tx != n->lcm) lcm_destroy(n->lcm_tx);
-    lcm_destroy(n->lcm);
+    if (n->lcm.lcm_tx && n->lcm.lcm_tx != n->lcm.lcm) lcm_destroy(n->lcm.lcm_tx);
+    lcm_destroy(n->lcm.lcm);
 }
 
 static int usage(void)
@@ -49,78 +49,82 @@ static int print_params(void)
     return fflush(stdout) == 0 ? 0 : 1;
 }
 
+typedef struct {
+    const char *url, *url_up, *hops_path;
+    double startup_s, idle_s;
+    bool quiet;
+} args_t;
+
+/* 0 parsed; otherwise the exit status (usage: 2; --params: its own). */
+static int parse_args(int argc, char **argv, args_t *a, bool *exit_now)
+{
+    a->url = SIL_DEFAULT_LCM_URL;
+    a->startup_s = a->idle_s = 10.0;
+    for (int i = 1; i < argc; i++) {
+        char *end;
+        if (strcmp(argv[i], "--lcm") == 0 && i + 1 < argc) a->url = argv[++i];
+        else if (strcmp(argv[i], "--lcm-up") == 0 && i + 1 < argc) a->url_up = argv[++i];
+        else if (strcmp(argv[i], "--startup-timeout-s") == 0 && i + 1 < argc) {
+            a->startup_s = strtod(argv[++i], &end);
+            if (*end || !(a->startup_s > 0.0)) return usage();
+        } else if (strcmp(argv[i], "--idle-timeout-s") == 0 && i + 1 < argc) {
+            a->idle_s = strtod(argv[++i], &end);
+            if (*end || !(a->idle_s > 0.0)) return usage();
+        } else if (strcmp(argv[i], "--hops") == 0 && i + 1 < argc) a->hops_path = argv[++i];
+        else if (strcmp(argv[i], "--quiet") == 0) a->quiet = true;
+        else if (strcmp(argv[i], "--params") == 0 && argc == 2) {
+            *exit_now = true;
+            return print_params();
+        } else return usage();
+    }
+    return 0;
+}
+
+/* Both LCM instances, inside the bench's network namespace: 0, or 1 with the reason printed. */
+static int open_lcm(sil_ctl_node_t *n, const args_t *a)
+{
+    char err[512];
+    if (sil_netns_check(a->url, err, sizeof err) != 0 ||
+        (a->url_up && sil_netns_check(a->url_up, err, sizeof err) != 0)) {
+        fprintf(stderr, "sil-ctl: %s\n", err);
+        return 1;
+    }
+    n->lcm.lcm = lcm_create(a->url);
+    if (!n->lcm.lcm) {
+        fprintf(stderr, "sil-ctl: cannot open LCM at %s (inside the bench's network namespace? "
+                        "see docs/sil.md)\n", a->url);
+        return 1;
+    }
+    sil_ctl_node_attach(n, n->lcm.lcm, a->quiet, false);
+    if (a->url_up) {
+        n->lcm.lcm_tx = lcm_create(a->url_up); /* publish only: LCM opens no receive socket for it */
+        if (!n->lcm.lcm_tx) {
+            fprintf(stderr, "sil-ctl: cannot open LCM at %s (--lcm-up)\n", a->url_up);
+            sil_ctl_close(n);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static sil_ctl_node_t n; /* large (the controller state): static storage, owned by main */
-    const char *url = SIL_DEFAULT_LCM_URL;
-    const char *hops_path = NULL, *url_up = NULL;
-    double startup_s = 10.0, idle_s = 10.0;
-    for (int i = 1; i < argc; i++) {
-        char *end;
-        if (strcmp(argv[i], "--lcm") == 0 && i + 1 < argc) url = argv[++i];
-        else if (strcmp(argv[i], "--lcm-up") == 0 && i + 1 < argc) url_up = argv[++i];
-        else if (strcmp(argv[i], "--startup-timeout-s") == 0 && i + 1 < argc) {
-            startup_s = strtod(argv[++i], &end);
-            if (*end || !(startup_s > 0.0)) return usage();
-        } else if (strcmp(argv[i], "--idle-timeout-s") == 0 && i + 1 < argc) {
-            idle_s = strtod(argv[++i], &end);
-            if (*end || !(idle_s > 0.0)) return usage();
-        } else if (strcmp(argv[i], "--hops") == 0 && i + 1 < argc) hops_path = argv[++i];
-        else if (strcmp(argv[i], "--quiet") == 0) n.quiet = true;
-        else if (strcmp(argv[i], "--params") == 0 && argc == 2) return print_params();
-        else return usage();
-    }
-    {
-        char err[512];
-        if (sil_netns_check(url, err, sizeof err) != 0 ||
-            (url_up && sil_netns_check(url_up, err, sizeof err) != 0)) {
-            fprintf(stderr, "sil-ctl: %s\n", err);
-            return 1;
-        }
-    }
-    n.lcm = lcm_create(url);
-    if (!n.lcm) {
-        fprintf(stderr, "sil-ctl: cannot open LCM at %s (inside the bench's network namespace? "
-                        "see docs/sil.md)\n", url);
+    const ctl_lcm_t *c = &n.lcm;
+    args_t a = {0};
+    bool exit_now = false;
+    int rc = parse_args(argc, argv, &a, &exit_now);
+    if (rc != 0 || exit_now) return rc;
+    if (open_lcm(&n, &a) != 0) return 1;
+    n.hops_path = a.hops_path;
+    if (ctl_lcm_run(&n.lcm, a.startup_s, a.idle_s, 0) != 0) {
+        sil_ctl_close(&n);
         return 1;
     }
-    sil_ctl_node_attach(&n, n.lcm, n.quiet, false);
-    if (url_up) {
-        n.lcm_tx = lcm_create(url_up); /* publish only: LCM opens no receive socket for it */
-        if (!n.lcm_tx) {
-            fprintf(stderr, "sil-ctl: cannot open LCM at %s (--lcm-up)\n", url_up);
-            sil_ctl_close(&n);
-            return 1;
-        }
-    }
-    n.hops_path = hops_path;
-    while (!n.done) {
-        /* Block until a message is queued (no polling: docs/sil.md "Round trip"); wake up at
-         * least every 0.1 s for the timeouts below. */
-        int rc = lcm_handle_timeout(n.lcm, 100);
-        double quiet_s = (double)(sil_now_ns() - n.last_msg_ns) * 1e-9;
-        if (rc < 0) {
-            fprintf(stderr, "sil-ctl: LCM error while waiting for messages\n");
-            sil_ctl_close(&n);
-            return 1;
-        }
-        if (!n.configured && n.frames == 0 && quiet_s > startup_s) {
-            fprintf(stderr, "sil-ctl: no valid configuration from the simulator within %g s\n",
-                    startup_s);
-            sil_ctl_close(&n);
-            return 1;
-        }
-        if (n.configured && quiet_s > idle_s) {
-            fprintf(stderr, "sil-ctl: no message from the simulator for %g s after %lld frames; "
-                            "giving up\n", idle_s, (long long)n.frames);
-            sil_ctl_close(&n);
-            return 1;
-        }
-    }
-    if (!n.quiet)
+    if (!c->quiet)
         fprintf(stderr, "sil-ctl: %lld frames, %lld with error status, ctl_step %.3f us/frame\n",
-                (long long)n.frames, (long long)n.error_frames,
-                n.frames ? (double)n.ctl_ns * 1e-3 / (double)n.frames : 0.0);
+                (long long)c->frames, (long long)c->error_frames,
+                c->frames ? (double)c->ctl_ns * 1e-3 / (double)c->frames : 0.0);
     sil_ctl_close(&n);
     return 0;
 }

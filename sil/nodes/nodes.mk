@@ -1,14 +1,19 @@
 # sil/nodes/: the nodes that stand for a controller on the bench's LCM channels.
 #   build/sil/sil-ctl          the firmware's ctl_step as a node (ctl_node.c; its handlers,
 #                              ctl_node_core.c, also run inside sil-sim for --inproc)
-#   build/sil/sil-pil          the Cortex-M4F image under QEMU behind a serial link (docs/pil.md)
-#   build/sil/sil-lola         LoLA's socket served to the NAO V6 program (docs/integration.md)
+#   build/sil/sil-pil          the Cortex-M4F image under QEMU behind a serial link (docs/pil.md):
+#                              pil_node.c (LCM side, --bench, main), pil_link.c, pil_report.c
+#   build/sil/sil-lola         LoLA's socket served to the NAO V6 program (docs/integration.md):
+#                              lola_node.c (LCM side, --bench, main), lola_program.c, lola_report.c
+# All three answer the bench through one LCM side, ctl_lcm.c (subscribe, decode, answer, the
+# wait loop with its timeouts).
 #   build/sil/sil-replay LOG   re-runs the controller on a run's LCM log
 #   make pil, make lola-sil    the paper's four runs with the image / the robot program in the
 #                              loop, each checked byte for byte against its SIL run
 #                              (pil-check, lola-check)
 
-SIL_CTL_NODE_OBJS := $(SIL_OBJ)/nodes/ctl_node_core.o $(SIL_OBJ)/nodes/ctl_adapter.o
+SIL_CTL_LCM_OBJ   := $(SIL_OBJ)/nodes/ctl_lcm.o
+SIL_CTL_NODE_OBJS := $(SIL_OBJ)/nodes/ctl_node_core.o $(SIL_CTL_LCM_OBJ) $(SIL_OBJ)/nodes/ctl_adapter.o
 SIL_REPLAY := $(SIL_DIR)/sil-replay
 ALL_TARGETS += $(SIL_CTL) $(SIL_REPLAY)
 
@@ -25,7 +30,8 @@ $(SIL_REPLAY): $(SIL_OBJ)/nodes/replay.o $(SIL_OBJ)/nodes/ctl_adapter.o $(SIL_TR
 # The processor-in-the-loop bridge (docs/pil.md): sil-ctl's LCM side, the firmware's wire
 # protocol (firmware/wire.c, in the host library) to the target over a serial link.
 SIL_PIL := $(SIL_DIR)/sil-pil
-$(SIL_PIL): $(SIL_OBJ)/nodes/pil_node.o $(SIL_TRANSPORT_OBJS) $(SIL_UTIL_OBJ) $(SIL_CTL_DEPS)
+SIL_PIL_OBJS := $(addprefix $(SIL_OBJ)/nodes/,pil_node.o pil_link.o pil_report.o) $(SIL_CTL_LCM_OBJ)
+$(SIL_PIL): $(SIL_PIL_OBJS) $(SIL_TRANSPORT_OBJS) $(SIL_HOPS_OBJ) $(SIL_UTIL_OBJ) $(SIL_CTL_DEPS)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) -o $@ $^ $(SIL_LCM_LIBS) -lm
 ALL_TARGETS += $(SIL_PIL)
@@ -71,13 +77,14 @@ BENCH_TARGETS += pil-bench
 #   make lola-bench   (part of make bench) 10,000 packets of a standing robot: the program's
 #                     time from packet received to answer sent (p50, p99, max)
 SIL_LOLA := $(SIL_DIR)/sil-lola
-$(SIL_OBJ)/nodes/lola_node.o: SIL_CFLAGS += -Ifirmware/platform/lola
+SIL_LOLA_OBJS := $(addprefix $(SIL_OBJ)/nodes/,lola_node.o lola_program.o lola_report.o)
+$(SIL_LOLA_OBJS): SIL_CFLAGS += -Ifirmware/platform/lola
 $(SIL_OBJ)/nodes/lola_packet.o: firmware/platform/lola/lola_packet.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC      $<")
 	$(Q)$(CC) $(LOLA_CFLAGS) -MMD -MP -c $< -o $@
-$(SIL_LOLA): $(SIL_OBJ)/nodes/lola_node.o $(SIL_OBJ)/nodes/lola_packet.o $(SIL_OBJ)/nodes/ctl_adapter.o \
-    $(SIL_TRANSPORT_OBJS) $(SIL_UTIL_OBJ) $(SIL_CTL_DEPS)
+$(SIL_LOLA): $(SIL_LOLA_OBJS) $(SIL_OBJ)/nodes/lola_packet.o $(SIL_CTL_LCM_OBJ) $(SIL_OBJ)/nodes/ctl_adapter.o \
+    $(SIL_TRANSPORT_OBJS) $(SIL_HOPS_OBJ) $(SIL_UTIL_OBJ) $(SIL_CTL_DEPS)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) -o $@ $^ $(SIL_LCM_LIBS) $(LOLA_LIBS)
 ALL_TARGETS += $(SIL_LOLA)

@@ -99,26 +99,28 @@ int sil_publish_garbage(lcm_t *lcm, const char *ch, const void *valid, int len, 
     return 4;
 }
 
+/* The sensor arrays, field for field (same sizes: the checks above), either way. */
+#define SIL_COPY_SENSOR_ARRAYS(out, in)                                                \
+    do {                                                                               \
+        memcpy((out)->joint_rad, (in)->joint_rad, sizeof (out)->joint_rad);            \
+        memcpy((out)->fsr_n, (in)->fsr_n, sizeof (out)->fsr_n);                        \
+        memcpy((out)->acc_m_s2, (in)->acc_m_s2, sizeof (out)->acc_m_s2);               \
+        memcpy((out)->gyro_rad_s, (in)->gyro_rad_s, sizeof (out)->gyro_rad_s);         \
+        memcpy((out)->torso_angle_rad, (in)->torso_angle_rad, sizeof (out)->torso_angle_rad); \
+    } while (0)
+
 void sil_sensor_from_ctl(const ctl_sensors_t *in, int64_t sim_time_us, sil_sensor_t *out)
 {
     out->seq = (int64_t)in->seq;
     out->sim_time_us = sim_time_us;
-    memcpy(out->joint_rad, in->joint_rad, sizeof out->joint_rad);
-    memcpy(out->fsr_n, in->fsr_n, sizeof out->fsr_n);
-    memcpy(out->acc_m_s2, in->acc_m_s2, sizeof out->acc_m_s2);
-    memcpy(out->gyro_rad_s, in->gyro_rad_s, sizeof out->gyro_rad_s);
-    memcpy(out->torso_angle_rad, in->torso_angle_rad, sizeof out->torso_angle_rad);
+    SIL_COPY_SENSOR_ARRAYS(out, in);
     out->mode_request = (int8_t)in->mode_request;
 }
 
 void sil_sensor_to_ctl(const sil_sensor_t *in, ctl_sensors_t *out)
 {
     out->seq = (uint32_t)in->seq;
-    memcpy(out->joint_rad, in->joint_rad, sizeof out->joint_rad);
-    memcpy(out->fsr_n, in->fsr_n, sizeof out->fsr_n);
-    memcpy(out->acc_m_s2, in->acc_m_s2, sizeof out->acc_m_s2);
-    memcpy(out->gyro_rad_s, in->gyro_rad_s, sizeof out->gyro_rad_s);
-    memcpy(out->torso_angle_rad, in->torso_angle_rad, sizeof out->torso_angle_rad);
+    SIL_COPY_SENSOR_ARRAYS(out, in);
     out->mode_request = (uint8_t)in->mode_request;
 }
 
@@ -150,14 +152,10 @@ void sil_telemetry_from_ctl(const ctl_telemetry_t *in, int64_t seq, int32_t stat
     out->support = (int8_t)in->support;
 }
 
-void sil_publish_answer(lcm_t *lcm, const ctl_command_t *c, const ctl_telemetry_t *t,
-                        int64_t seq, int32_t status)
+void sil_answer_from_ctl(const ctl_command_t *c, const ctl_telemetry_t *t, int64_t seq,
+                         int32_t status, sil_command_t *cmd, sil_telemetry_t *tm)
 {
-    sil_command_t cmd;
-    sil_telemetry_t tm;
-    sil_command_from_ctl(c, &cmd);
-    cmd.seq = seq;
-    sil_telemetry_from_ctl(t, seq, status, &tm);
-    sil_command_t_publish(lcm, SIL_CH_COMMAND, &cmd);
-    sil_telemetry_t_publish(lcm, SIL_CH_TELEMETRY, &tm);
+    sil_command_from_ctl(c, cmd);
+    cmd->seq = seq;
+    sil_telemetry_from_ctl(t, seq, status, tm);
 }

@@ -62,10 +62,10 @@ void sil_command_from_ctl(const ctl_command_t *in, sil_command_t *out);
 void sil_telemetry_from_ctl(const ctl_telemetry_t *in, int64_t seq, int32_t status,
                             sil_telemetry_t *out);
 
-/* A controller node's answer to sensor frame seq: the command (with the full 64-bit seq;
- * the firmware's is its low 32 bits) and the telemetry, published on SIL_CH_COMMAND and
- * SIL_CH_TELEMETRY. */
-void sil_publish_answer(lcm_t *lcm, const ctl_command_t *c, const ctl_telemetry_t *t,
-                        int64_t seq, int32_t status);
+/* A controller node's answer to sensor frame seq, as published on SIL_CH_COMMAND and
+ * SIL_CH_TELEMETRY: the command (with the full 64-bit seq; the firmware's is its low 32 bits)
+ * and the telemetry. */
+void sil_answer_from_ctl(const ctl_command_t *c, const ctl_telemetry_t *t, int64_t seq,
+                         int32_t status, sil_command_t *cmd, sil_telemetry_t *tm);
 
 #endif /* SIL_SIL_MSG_H */
