@@ -120,6 +120,92 @@ static void compare_tm(replay_t *r, const lcm_eventlog_event_t *ev)
         mismatch(r, "telemetry differs");
 }
 
+static void on_config(replay_t *r, const lcm_eventlog_event_t *ev, const char *path)
+{
+    sil_config_t c;
+    if (sil_config_t_decode(ev->data, 0, ev->datalen, &c) >= 0 && c.op == SIL_CONFIG_T_OP_CONFIGURE)
+        r->configured = sil_ctl_configure(&c, &r->params, &r->state) == 0;
+    if (r->configured && r->frames_out) frames_header(r->frames_out, path, &c);
+}
+
+/* A logged sensor frame: the controller's answer to it, encoded, for the logged ones that
+ * follow. -1: a frame before a valid configuration (bad input). */
+static int on_sensor(replay_t *r, const lcm_eventlog_event_t *ev)
+{
+    sil_sensor_t s;
+    sil_command_t cmd;
+    sil_telemetry_t tm;
+    if (!r->configured) return -1;
+    if (r->seq >= 0 && !(r->cmd_seen && r->tm_seen)) mismatch(r, "frame without a logged answer");
+    if (sil_sensor_t_decode(ev->data, 0, ev->datalen, &s) < 0) {
+        mismatch(r, "undecodable sensor frame");
+        return 0;
+    }
+    r->seq = s.seq;
+    frames_sensor(r, &s);
+    (void)sil_ctl_tick(&r->params, &r->state, &s, &cmd, &tm, NULL);
+    r->cmd_len = sil_command_t_encode(r->cmd, 0, (int)sizeof r->cmd, &cmd);
+    r->tm_len = sil_telemetry_t_encode(r->tm, 0, (int)sizeof r->tm, &tm);
+    r->cmd_seen = r->tm_seen = false;
+    r->frames++;
+    return 0;
+}
+
+/* Every event of the log in order: 0, or -1 a sensor frame before a valid configuration. */
+static int replay_log(replay_t *r, lcm_eventlog_t *log, const char *path)
+{
+    lcm_eventlog_event_t *ev;
+    int rc = 0;
+    while (rc == 0 && (ev = lcm_eventlog_read_next_event(log)) != NULL) {
+        if (strcmp(ev->channel, SIL_CH_CONFIG) == 0 && !r->configured) {
+            on_config(r, ev, path);
+        } else if (strcmp(ev->channel, SIL_CH_SENSOR) == 0) {
+            rc = on_sensor(r, ev);
+        } else if (strcmp(ev->channel, SIL_CH_COMMAND) == 0 && r->seq >= 0) {
+            compare_cmd(r, ev);
+        } else if (strcmp(ev->channel, SIL_CH_TELEMETRY) == 0 && r->seq >= 0) {
+            compare_tm(r, ev);
+            if (r->cmd_seen && r->first_bad_seq < 0) r->matched++;
+        }
+        lcm_eventlog_free_event(ev);
+    }
+    return rc;
+}
+
+/* --frames-out: the temporary file renamed into place. 0, or 2 (a write error, printed). */
+static int finish_frames(replay_t *r, const char *frames_tmp, const char *frames_path)
+{
+    bool ok;
+    if (r->frame_pending) fputc('\n', r->frames_out);
+    ok = !ferror(r->frames_out);
+    ok = fclose(r->frames_out) == 0 && ok && r->configured;
+    if (!ok || rename(frames_tmp, frames_path) != 0) {
+        remove(frames_tmp);
+        fprintf(stderr, "sil-replay: %s: not written%s\n", frames_path,
+                r->configured ? " (write error)" : " (no configuration in the log)");
+        if (r->configured) return 2;
+    }
+    return 0;
+}
+
+/* The verdict on stderr and as the exit status (0, 1 a difference, 2 no configuration). */
+static int verdict(const replay_t *r, const char *path, bool quiet)
+{
+    if (!r->configured) {
+        fprintf(stderr, "sil-replay: %s: no valid configuration in the log\n", path);
+        return 2;
+    }
+    if (r->first_bad_seq >= 0) {
+        fprintf(stderr, "sil-replay: %s: tick %lld (t = %.2f s): %s\n", path, r->first_bad_seq,
+                (double)r->first_bad_seq * ((double)SIL_TICK_US / 1e6), r->first_bad);
+        return 1;
+    }
+    if (!quiet)
+        fprintf(stderr, "sil-replay: %s: %lld frames, every command and telemetry reproduced\n", path,
+                r->frames);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static replay_t r;
@@ -127,7 +213,6 @@ int main(int argc, char **argv)
     char frames_tmp[4096];
     bool quiet = false;
     lcm_eventlog_t *log;
-    lcm_eventlog_event_t *ev;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--quiet") == 0) quiet = true;
         else if (strcmp(argv[i], "--frames-out") == 0 && i + 1 < argc) frames_path = argv[++i];
@@ -153,69 +238,14 @@ int main(int argc, char **argv)
     }
     r.seq = -1;
     r.first_bad_seq = -1;
-    while ((ev = lcm_eventlog_read_next_event(log)) != NULL) {
-        if (strcmp(ev->channel, SIL_CH_CONFIG) == 0 && !r.configured) {
-            sil_config_t c;
-            if (sil_config_t_decode(ev->data, 0, ev->datalen, &c) >= 0 &&
-                c.op == SIL_CONFIG_T_OP_CONFIGURE)
-                r.configured = sil_ctl_configure(&c, &r.params, &r.state) == 0;
-            if (r.configured && r.frames_out) frames_header(r.frames_out, path, &c);
-        } else if (strcmp(ev->channel, SIL_CH_SENSOR) == 0) {
-            sil_sensor_t s;
-            sil_command_t cmd;
-            sil_telemetry_t tm;
-            if (!r.configured) {
-                fprintf(stderr, "sil-replay: %s: a sensor frame before a valid configuration\n", path);
-                lcm_eventlog_free_event(ev);
-                lcm_eventlog_destroy(log);
-                if (r.frames_out) fclose(r.frames_out), remove(frames_tmp);
-                return 2;
-            }
-            if (r.seq >= 0 && !(r.cmd_seen && r.tm_seen)) mismatch(&r, "frame without a logged answer");
-            if (sil_sensor_t_decode(ev->data, 0, ev->datalen, &s) < 0) {
-                mismatch(&r, "undecodable sensor frame");
-            } else {
-                r.seq = s.seq;
-                frames_sensor(&r, &s);
-                (void)sil_ctl_tick(&r.params, &r.state, &s, &cmd, &tm, NULL);
-                r.cmd_len = sil_command_t_encode(r.cmd, 0, (int)sizeof r.cmd, &cmd);
-                r.tm_len = sil_telemetry_t_encode(r.tm, 0, (int)sizeof r.tm, &tm);
-                r.cmd_seen = r.tm_seen = false;
-                r.frames++;
-            }
-        } else if (strcmp(ev->channel, SIL_CH_COMMAND) == 0 && r.seq >= 0) {
-            compare_cmd(&r, ev);
-        } else if (strcmp(ev->channel, SIL_CH_TELEMETRY) == 0 && r.seq >= 0) {
-            compare_tm(&r, ev);
-            if (r.cmd_seen && r.first_bad_seq < 0) r.matched++;
-        }
-        lcm_eventlog_free_event(ev);
+    if (replay_log(&r, log, path) != 0) {
+        fprintf(stderr, "sil-replay: %s: a sensor frame before a valid configuration\n", path);
+        lcm_eventlog_destroy(log);
+        if (r.frames_out) fclose(r.frames_out), remove(frames_tmp);
+        return 2;
     }
     lcm_eventlog_destroy(log);
     if (r.seq >= 0 && !(r.cmd_seen && r.tm_seen)) mismatch(&r, "last frame without a logged answer");
-    if (r.frames_out) {
-        bool ok;
-        if (r.frame_pending) fputc('\n', r.frames_out);
-        ok = !ferror(r.frames_out);
-        ok = fclose(r.frames_out) == 0 && ok && r.configured;
-        if (!ok || rename(frames_tmp, frames_path) != 0) {
-            remove(frames_tmp);
-            fprintf(stderr, "sil-replay: %s: not written%s\n", frames_path,
-                    r.configured ? " (write error)" : " (no configuration in the log)");
-            if (r.configured) return 2;
-        }
-    }
-    if (!r.configured) {
-        fprintf(stderr, "sil-replay: %s: no valid configuration in the log\n", path);
-        return 2;
-    }
-    if (r.first_bad_seq >= 0) {
-        fprintf(stderr, "sil-replay: %s: tick %lld (t = %.2f s): %s\n", path, r.first_bad_seq,
-                (double)r.first_bad_seq * ((double)SIL_TICK_US / 1e6), r.first_bad);
-        return 1;
-    }
-    if (!quiet)
-        fprintf(stderr, "sil-replay: %s: %lld frames, every command and telemetry reproduced\n", path,
-                r.frames);
-    return 0;
+    if (r.frames_out && finish_frames(&r, frames_tmp, frames_path) != 0) return 2;
+    return verdict(&r, path, quiet);
 }
