@@ -5,6 +5,7 @@
 #include "ctl_lcm.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ctl_io.h"
@@ -172,4 +173,43 @@ int ctl_lcm_run(ctl_lcm_t *c, double startup_s, double idle_s, int64_t spin_ns)
         }
     }
     return 0;
+}
+
+void ctl_lcm_opts_default(ctl_lcm_opts_t *o)
+{
+    o->url = SIL_DEFAULT_LCM_URL;
+    o->startup_s = 10.0;
+    o->idle_s = 10.0;
+}
+
+int ctl_lcm_opt(ctl_lcm_opts_t *o, const char *a, const char *v)
+{
+    char *end;
+    double *s = strcmp(a, "--startup-timeout-s") == 0 ? &o->startup_s
+                : strcmp(a, "--idle-timeout-s") == 0  ? &o->idle_s
+                                                       : NULL;
+    if (strcmp(a, "--lcm") == 0) {
+        o->url = v;
+        return 1;
+    }
+    if (!s) return 0;
+    *s = strtod(v, &end);
+    return *end || !(*s > 0.0) ? -1 : 1;
+}
+
+int ctl_lcm_check_url(const char *name, const char *url)
+{
+    char err[512];
+    if (sil_netns_check(url, err, sizeof err) == 0) return 0;
+    fprintf(stderr, "%s: %s\n", name, err);
+    return 1;
+}
+
+lcm_t *ctl_lcm_create(const char *name, const char *url)
+{
+    lcm_t *lcm = lcm_create(url);
+    if (!lcm)
+        fprintf(stderr, "%s: cannot open LCM at %s (inside the bench's network namespace? "
+                        "see docs/sil.md)\n", name, url);
+    return lcm;
 }

@@ -56,6 +56,20 @@ typedef struct {
     int64_t rt_offset_ns;       /* CLOCK_REALTIME - CLOCK_MONOTONIC, for LCM's kernel stamps */
 } ctl_lcm_t;
 
+/* The options every controller node takes: --lcm URL, --startup-timeout-s S, --idle-timeout-s S. */
+typedef struct {
+    const char *url;            /* default SIL_DEFAULT_LCM_URL */
+    double startup_s, idle_s;   /* default 10 s each */
+} ctl_lcm_opts_t;
+
+void ctl_lcm_opts_default(ctl_lcm_opts_t *o);
+/* Option a with its value v: 1 taken, 0 not one of these, -1 a bad value. */
+int ctl_lcm_opt(ctl_lcm_opts_t *o, const char *a, const char *v);
+/* url inside the bench's network namespace (sil_netns_check): 0, or 1 with the reason printed. */
+int ctl_lcm_check_url(const char *name, const char *url);
+/* lcm_create(url), or NULL with the reason printed. */
+lcm_t *ctl_lcm_create(const char *name, const char *url);
+
 /* Subscribe the node's handlers on lcm (answers go to lcm until c->lcm_tx is changed); c must
  * be zeroed before. */
 void ctl_lcm_attach(ctl_lcm_t *c, lcm_t *lcm, const ctl_lcm_ops_t *ops, void *self, bool quiet,

@@ -50,27 +50,22 @@ static int print_params(void)
 }
 
 typedef struct {
-    const char *url, *url_up, *hops_path;
-    double startup_s, idle_s;
+    ctl_lcm_opts_t lcm;         /* --lcm, --startup-timeout-s, --idle-timeout-s */
+    const char *url_up, *hops_path;
     bool quiet;
 } args_t;
 
 /* 0 parsed; otherwise the exit status (usage: 2; --params: its own). */
 static int parse_args(int argc, char **argv, args_t *a, bool *exit_now)
 {
-    a->url = SIL_DEFAULT_LCM_URL;
-    a->startup_s = a->idle_s = 10.0;
+    ctl_lcm_opts_default(&a->lcm);
     for (int i = 1; i < argc; i++) {
-        char *end;
-        if (strcmp(argv[i], "--lcm") == 0 && i + 1 < argc) a->url = argv[++i];
-        else if (strcmp(argv[i], "--lcm-up") == 0 && i + 1 < argc) a->url_up = argv[++i];
-        else if (strcmp(argv[i], "--startup-timeout-s") == 0 && i + 1 < argc) {
-            a->startup_s = strtod(argv[++i], &end);
-            if (*end || !(a->startup_s > 0.0)) return usage();
-        } else if (strcmp(argv[i], "--idle-timeout-s") == 0 && i + 1 < argc) {
-            a->idle_s = strtod(argv[++i], &end);
-            if (*end || !(a->idle_s > 0.0)) return usage();
-        } else if (strcmp(argv[i], "--hops") == 0 && i + 1 < argc) a->hops_path = argv[++i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int k = v ? ctl_lcm_opt(&a->lcm, argv[i], v) : 0;
+        if (k < 0) return usage();
+        if (k > 0) i++;
+        else if (strcmp(argv[i], "--lcm-up") == 0 && v) a->url_up = argv[++i];
+        else if (strcmp(argv[i], "--hops") == 0 && v) a->hops_path = argv[++i];
         else if (strcmp(argv[i], "--quiet") == 0) a->quiet = true;
         else if (strcmp(argv[i], "--params") == 0 && argc == 2) {
             *exit_now = true;
@@ -83,18 +78,11 @@ static int parse_args(int argc, char **argv, args_t *a, bool *exit_now)
 /* Both LCM instances, inside the bench's network namespace: 0, or 1 with the reason printed. */
 static int open_lcm(sil_ctl_node_t *n, const args_t *a)
 {
-    char err[512];
-    if (sil_netns_check(a->url, err, sizeof err) != 0 ||
-        (a->url_up && sil_netns_check(a->url_up, err, sizeof err) != 0)) {
-        fprintf(stderr, "sil-ctl: %s\n", err);
+    if (ctl_lcm_check_url("sil-ctl", a->lcm.url) != 0 ||
+        (a->url_up && ctl_lcm_check_url("sil-ctl", a->url_up) != 0))
         return 1;
-    }
-    n->lcm.lcm = lcm_create(a->url);
-    if (!n->lcm.lcm) {
-        fprintf(stderr, "sil-ctl: cannot open LCM at %s (inside the bench's network namespace? "
-                        "see docs/sil.md)\n", a->url);
-        return 1;
-    }
+    n->lcm.lcm = ctl_lcm_create("sil-ctl", a->lcm.url);
+    if (!n->lcm.lcm) return 1;
     sil_ctl_node_attach(n, n->lcm.lcm, a->quiet, false);
     if (a->url_up) {
         n->lcm.lcm_tx = lcm_create(a->url_up); /* publish only: LCM opens no receive socket for it */
@@ -117,7 +105,7 @@ int main(int argc, char **argv)
     if (rc != 0 || exit_now) return rc;
     if (open_lcm(&n, &a) != 0) return 1;
     n.hops_path = a.hops_path;
-    if (ctl_lcm_run(&n.lcm, a.startup_s, a.idle_s, 0) != 0) {
+    if (ctl_lcm_run(&n.lcm, a.lcm.startup_s, a.lcm.idle_s, 0) != 0) {
         sil_ctl_close(&n);
         return 1;
     }

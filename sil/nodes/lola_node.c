@@ -201,8 +201,8 @@ static int parse_fault(lola_node_t *n, const char *spec)
 }
 
 typedef struct {
-    const char *url, *report_path, *csv_path;
-    double startup_s, idle_s;
+    ctl_lcm_opts_t lcm;         /* --lcm, --startup-timeout-s, --idle-timeout-s */
+    const char *report_path, *csv_path;
     long bench_ticks;
     bool answer_set;
 } args_t;
@@ -211,8 +211,9 @@ typedef struct {
 static int parse_opt(lola_node_t *n, args_t *o, const char *a, const char *v)
 {
     char *end = NULL;
-    if (strcmp(a, "--lcm") == 0) o->url = v;
-    else if (strcmp(a, "--program") == 0) n->program = v;
+    int k = ctl_lcm_opt(&o->lcm, a, v);
+    if (k != 0) return k > 0 ? 0 : -1;
+    if (strcmp(a, "--program") == 0) n->program = v;
     else if (strcmp(a, "--report") == 0) o->report_path = v;
     else if (strcmp(a, "--ticks-csv") == 0) o->csv_path = v;
     else if (strcmp(a, "--program-arg") == 0) {
@@ -227,12 +228,6 @@ static int parse_opt(lola_node_t *n, args_t *o, const char *a, const char *v)
                             "garbled, missing, stop\n", v);
             return 2;
         }
-    } else if (strcmp(a, "--startup-timeout-s") == 0) {
-        o->startup_s = strtod(v, &end);
-        if (*end || !(o->startup_s > 0.0)) return -1;
-    } else if (strcmp(a, "--idle-timeout-s") == 0) {
-        o->idle_s = strtod(v, &end);
-        if (*end || !(o->idle_s > 0.0)) return -1;
     } else if (strcmp(a, "--answer-timeout-s") == 0) {
         n->answer_s = strtod(v, &end);
         o->answer_set = true;
@@ -247,8 +242,7 @@ static int parse_opt(lola_node_t *n, args_t *o, const char *a, const char *v)
 /* 0, or the exit status of a usage error (printed). */
 static int parse_args(int argc, char **argv, lola_node_t *n, args_t *o)
 {
-    o->url = SIL_DEFAULT_LCM_URL;
-    o->startup_s = o->idle_s = 10.0;
+    ctl_lcm_opts_default(&o->lcm);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int rc;
@@ -299,21 +293,16 @@ static int run_bench(lola_node_t *n, const args_t *o, int64_t t_start)
 /* sil-ctl's part on LCM until the shutdown, the report; the exit status. */
 static int run_sim(lola_node_t *n, const args_t *o, int64_t t_start)
 {
-    char err[512];
     lcm_t *lcm;
     bool clean;
-    if (sil_netns_check(o->url, err, sizeof err) != 0) {
-        fprintf(stderr, LN ": %s\n", err);
-        return 1;
-    }
-    lcm = lcm_create(o->url);
+    if (ctl_lcm_check_url(LN, o->lcm.url) != 0) return 1;
+    lcm = ctl_lcm_create(LN, o->lcm.url);
     if (!lcm) {
-        fprintf(stderr, LN ": cannot open LCM at %s (inside the bench's network namespace? see docs/sil.md)\n", o->url);
         lola_stop_program(n);
         return 1;
     }
     ctl_lcm_attach(&n->lcm, lcm, &lola_ops, n, n->quiet, false);
-    if (ctl_lcm_run(&n->lcm, o->startup_s, o->idle_s, 0) > 0) n->failed = true;
+    if (ctl_lcm_run(&n->lcm, o->lcm.startup_s, o->lcm.idle_s, 0) > 0) n->failed = true;
     lola_report(n, o->report_path, (double)(sil_now_ns() - t_start) * 1e-9);
     lola_stop_program(n);
     lcm_destroy(lcm);

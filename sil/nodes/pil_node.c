@@ -147,10 +147,10 @@ static void die_cleanup(pil_t *b)
 }
 
 typedef struct {
-    const char *url, *elf, *tty, *qemu, *report_path;
+    ctl_lcm_opts_t lcm;         /* --lcm, --startup-timeout-s, --idle-timeout-s */
+    const char *elf, *tty, *qemu, *report_path;
     const char *qemu_extra[PIL_MAX_QEMU_ARGS];
     int n_extra;
-    double startup_s, idle_s;
     long baud, bench_ticks;
 } args_t;
 
@@ -158,20 +158,15 @@ typedef struct {
 static int parse_opt(pil_t *b, args_t *o, const char *a, const char *v)
 {
     char *end = NULL;
-    if (strcmp(a, "--lcm") == 0) o->url = v;
-    else if (strcmp(a, "--elf") == 0) o->elf = v;
+    int k = ctl_lcm_opt(&o->lcm, a, v);
+    if (k != 0) return k > 0 ? 0 : -1;
+    if (strcmp(a, "--elf") == 0) o->elf = v;
     else if (strcmp(a, "--tty") == 0) o->tty = v;
     else if (strcmp(a, "--qemu") == 0) o->qemu = v;
     else if (strcmp(a, "--report") == 0) o->report_path = v;
     else if (strcmp(a, "--qemu-arg") == 0) {
         if (o->n_extra == PIL_MAX_QEMU_ARGS) return -1;
         o->qemu_extra[o->n_extra++] = v;
-    } else if (strcmp(a, "--startup-timeout-s") == 0) {
-        o->startup_s = strtod(v, &end);
-        if (*end || !(o->startup_s > 0.0)) return -1;
-    } else if (strcmp(a, "--idle-timeout-s") == 0) {
-        o->idle_s = strtod(v, &end);
-        if (*end || !(o->idle_s > 0.0)) return -1;
     } else if (strcmp(a, "--try-timeout-s") == 0) {
         b->try_s = strtod(v, &end);
         if (*end || !(b->try_s > 0.0)) return -1;
@@ -197,9 +192,8 @@ static int parse_opt(pil_t *b, args_t *o, const char *a, const char *v)
 /* 0, or the exit status of a usage error (printed). */
 static int parse_args(int argc, char **argv, pil_t *b, args_t *o)
 {
-    o->url = SIL_DEFAULT_LCM_URL;
+    ctl_lcm_opts_default(&o->lcm);
     o->qemu = "qemu-system-arm";
-    o->startup_s = o->idle_s = 10.0;
     o->baud = 1000000;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -225,16 +219,10 @@ static int parse_args(int argc, char **argv, pil_t *b, args_t *o)
 /* The target started (QEMU) or opened (a tty), its HELLO taken: 0, or 1 (printed). */
 static int open_target(pil_t *b, const args_t *o)
 {
-    if (!o->bench_ticks) {
-        char err[512];
-        if (sil_netns_check(o->url, err, sizeof err) != 0) {
-            fprintf(stderr, "sil-pil: %s\n", err);
-            return 1;
-        }
-    }
+    if (!o->bench_ticks && ctl_lcm_check_url("sil-pil", o->lcm.url) != 0) return 1;
     if ((o->elf ? pil_start_qemu(b, o->qemu, o->elf, o->qemu_extra, o->n_extra)
                 : pil_open_tty(b, o->tty, o->baud)) != 0 ||
-        pil_wait_hello(b, o->elf ? o->startup_s : 0.2, o->elf != NULL) != 0) {
+        pil_wait_hello(b, o->elf ? o->lcm.startup_s : 0.2, o->elf != NULL) != 0) {
         die_cleanup(b);
         return 1;
     }
@@ -244,15 +232,13 @@ static int open_target(pil_t *b, const args_t *o)
 /* sil-ctl's part on LCM until the shutdown: 0, or 1 (printed). */
 static int serve_lcm(pil_t *b, const args_t *o)
 {
-    lcm_t *lcm = lcm_create(o->url);
+    lcm_t *lcm = ctl_lcm_create("sil-pil", o->lcm.url);
     if (!lcm) {
-        fprintf(stderr, "sil-pil: cannot open LCM at %s (inside the bench's network namespace? "
-                        "see docs/sil.md)\n", o->url);
         die_cleanup(b);
         return 1;
     }
     ctl_lcm_attach(&b->lcm, lcm, &pil_ops, b, b->quiet, false);
-    if (ctl_lcm_run(&b->lcm, o->startup_s, o->idle_s, PIL_SPIN_NS) != 0) {
+    if (ctl_lcm_run(&b->lcm, o->lcm.startup_s, o->lcm.idle_s, PIL_SPIN_NS) != 0) {
         die_cleanup(b);
         return 1;
     }
