@@ -2,7 +2,8 @@
 # ramps, watchdog and parameter file; the tick test at 10 ms and, through a build of the
 # 12 ms tree (build/t12/), at LoLA's 12 ms; the packet decoder against packets built with
 # python3-msgpack; the packet faults against the 12 ms program behind sil-lola --bench; and
-# one byte-identity run (tests/sil/smoke.ini, sil-ctl against the program behind sil-lola).
+# one byte-identity run (tests/sil/smoke.ini, sil-ctl against the program behind sil-lola, with
+# malformed LCM messages to both at 0.5 s: each node rejects them, never acts on them).
 LOLA_TEST_DIR := $(BUILD)/tests/lola
 LOLA_TEST_CFLAGS := -std=gnu11 -Wall -Wextra -Werror $(HOST_OPT) $(FW_INC) -Ifirmware/platform/lola
 
@@ -37,7 +38,7 @@ $(LOLA_T12_TARGETS): lola-t12-build ;
 TEST_PROGRAMS += $(LOLA_TEST_DIR)/test_lola_safety $(BUILD)/tests/lola/test_tick $(LOLA_T12)/tests/lola/test_tick
 TEST_SCRIPTS  += "$(PYTHON) tests/lola/packets.py $(LOLA_TEST_DIR)/lola-decode $(LOLA_TEST_DIR)/packets" \
                  "$(PYTHON) tests/lola/faults.py $(LOLA_T12)/sil/sil-lola $(LOLA_T12)/lola/nao-cpg-lola $(LOLA_TEST_DIR)/faults" \
-                 "SIL_BIN_DIR=$(CURDIR)/$(SIL_DIR) SIL_SCENE=$(CURDIR)/$(SIL_SCENE) PYTHON=$(PYTHON) sh sil/nodes/lola-check tests/sil/smoke.ini $(LOLA_TEST_DIR)/identity"
+                 "SIL_BIN_DIR=$(CURDIR)/$(SIL_DIR) SIL_SCENE=$(CURDIR)/$(SIL_SCENE) PYTHON=$(PYTHON) LOLA_SET=inject.garbage_s=0.5 sh sil/nodes/lola-check tests/sil/smoke.ini $(LOLA_TEST_DIR)/identity"
 ALL_TARGETS   += $(LOLA_TEST_DIR)/lola-decode
 test: $(LOLA_T12_TARGETS) $(LOLA_TEST_DIR)/lola-decode $(SIL_LOLA) $(LOLA_BIN)
 endif
