@@ -1,6 +1,7 @@
-/* The resolved scenario: the checks that span keys and sections once everything is read
- * (sil_scenario_finish), the tick rounding, the JSON record and the hash the nodes use.
- * Reading: scenario_ini.c; the keys and their tables: scenario_keys.c. */
+/* The resolved scenario: the defaults, loading a file or string (through the keys,
+ * scenario_keys.c, which use the reader, scenario_ini.c), --set, the checks that span keys
+ * and sections once everything is read (sil_scenario_finish) and the tick rounding the nodes
+ * use. Its JSON record and hash: scenario_json.c. */
 #define _POSIX_C_SOURCE 200809L
 #include "scenario_int.h"
 
@@ -9,7 +10,120 @@
 #include <string.h>
 
 #include "ctl.h"
-#include "sil_util.h"
+#include "scenario_ini.h"
+
+static void defaults(sil_scenario_t *sc, const char *label)
+{
+    const char *base, *dot;
+    size_t n;
+    memset(sc, 0, sizeof *sc);
+    snprintf(sc->file, sizeof sc->file, "%s", label);
+    base = strrchr(label, '/');
+    base = base ? base + 1 : label;
+    dot = strrchr(base, '.');
+    n = dot ? (size_t)(dot - base) : strlen(base);
+    if (n >= sizeof sc->name) n = sizeof sc->name - 1;
+    memcpy(sc->name, base, n);
+    sc->name[n] = '\0';
+    sc->support = SIL_SUPPORT_DOUBLE;
+    sc->support_request_s = 3.0;
+    sc->noise_seed = 1;
+    /* noise sigmas of the order of the NAO's sensor resolution (docs/sil.md) */
+    sc->noise_joint_rad = 0.0015;
+    sc->noise_fsr_n = 0.1;
+    sc->noise_acc_m_s2 = 0.05;
+    sc->noise_gyro_rad_s = 0.005;
+    sc->noise_angle_rad = 0.002;
+    sc->timeout_s = 10.0; /* a hang detector, not a speed check: generous for loaded hosts */
+    sc->fall_tilt_rad = 0.6;
+    sc->fall_com_z_m = 0.16;
+    sc->touchdown_n = 2.0;
+    sc->liftoff_n = 0.5;
+    sc->nan_s = -1.0;
+    sc->garbage_s = -1.0;
+    sc->nan_field = SIL_NAN_GYRO;
+    sc->faults.command_loss_seed = 1;
+    sc->faults.mass_scale = 1.0;
+    sc->faults.floor_friction = -1.0; /* the model's */
+    {
+        const nao_plant_t plant = NAO_PLANT_DEFAULT_INIT;
+        sc->plant = plant;
+    }
+}
+
+int sil_scenario_load(sil_scenario_t *sc, const char *path, char *err, size_t errlen)
+{
+    defaults(sc, path);
+    return scn_load_file(sc, path, err, errlen);
+}
+
+int sil_scenario_load_string(sil_scenario_t *sc, const char *label, const char *text,
+                             char *err, size_t errlen)
+{
+    defaults(sc, label);
+    return scn_load_string(sc, text, err, errlen);
+}
+
+int sil_scenario_set(sil_scenario_t *sc, const char *assignment, char *err, size_t errlen)
+{
+    char buf[SIL_TEXT_LEN], msg[SIL_ERR_LEN], *eq, *dot, *value;
+    if (strlen(assignment) >= sizeof buf) {
+        snprintf(err, errlen, "--set %s: too long", assignment);
+        return 2;
+    }
+    memcpy(buf, assignment, strlen(assignment) + 1);
+    eq = strchr(buf, '=');
+    if (!eq) {
+        snprintf(err, errlen, "--set %s: expected section.key=value", assignment);
+        return 2;
+    }
+    *eq = '\0';
+    value = (char *)scn_trim_left(eq + 1);
+    /* controller parameter names contain dots ("cpg.kx_m"): the section is "controller";
+       otherwise the key follows the last dot ("push.side.force_n") */
+    dot = strncmp(buf, "controller.", 11) == 0 ? buf + 10 : strrchr(buf, '.');
+    if (!dot || dot == buf || dot[1] == '\0') {
+        snprintf(err, errlen, "--set %s: expected section.key=value", assignment);
+        return 2;
+    }
+    *dot = '\0';
+    if (!scn_set(sc, buf, dot + 1, value, msg, sizeof msg)) {
+        snprintf(err, errlen, "--set %s: %s", assignment, msg); /* the argument is the location */
+        return 2;
+    }
+    return 0;
+}
+
+/* The key of "section.key=value" without the blanks around it: [*start, *start + len). */
+static size_t set_key(const char *assignment, const char **start)
+{
+    const char *eq = strchr(assignment, '='), *end;
+    const char *k = scn_trim_left(assignment);
+    end = eq ? eq : assignment + strlen(assignment);
+    while (end > k && (end[-1] == ' ' || end[-1] == '\t')) end--;
+    *start = k;
+    return (size_t)(end - k);
+}
+
+int sil_scenario_sets(sil_scenario_t *sc, const char *const *assignments, int n, char *err,
+                      size_t errlen)
+{
+    for (int i = 0; i < n; i++) {
+        const char *ki;
+        const size_t li = set_key(assignments[i], &ki);
+        for (int j = 0; j < i && li > 0; j++) {
+            const char *kj;
+            const size_t lj = set_key(assignments[j], &kj);
+            if (li == lj && strncmp(ki, kj, li) == 0) {
+                snprintf(err, errlen, "--set %s: %.*s is already set by --set %s (give each key once)",
+                         assignments[i], (int)li, ki, assignments[j]);
+                return 2;
+            }
+        }
+        if (sil_scenario_set(sc, assignments[i], err, errlen) != 0) return 2;
+    }
+    return 0;
+}
 
 static void where(const sil_scenario_t *sc, int line, char *buf, size_t len)
 {
@@ -74,10 +188,10 @@ static int model_finish(sil_scenario_t *sc, char *err, size_t errlen)
     return 0;
 }
 
-int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen)
+/* Every required key of the fixed sections given. */
+static int required_finish(const sil_scenario_t *sc, char *err, size_t errlen)
 {
     char loc[SIL_TEXT_LEN + 16];
-    if (model_finish(sc, err, errlen) != 0) return 2;
     for (int s = 0; s < SEC_FIXED_COUNT; s++) {
         const key_t_ *t = scn_fixed_keys[s];
         for (int k = 0; t[k].key; k++) {
@@ -92,115 +206,140 @@ int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen)
             return 2;
         }
     }
-    for (int i = 0; i < sc->n_push; i++) {
-        sil_push_t *p = &sc->push[i];
-        bool site = p->seen & (1u << PK_SITE), body = p->seen & (1u << PK_BODY),
-             point = p->seen & (1u << PK_POINT);
-        where(sc, p->line, loc, sizeof loc);
-        for (int k = 0; scn_k_push[k].key; k++) {
-            if (scn_k_push[k].required && !(p->seen & (1u << k))) {
-                snprintf(err, errlen, "%s: [%s] is missing required key '%s'", loc, p->section,
-                         scn_k_push[k].key);
-                return 2;
-            }
-        }
-        if (site && (body || point)) {
-            snprintf(err, errlen, "%s: [%s] give either site, or body, or point (with an optional "
-                     "body), not several", loc, p->section);
-            return 2;
-        }
-        if (!site && !body && !point) {
-            snprintf(err, errlen, "%s: [%s] is missing the point of application: site, body or point",
-                     loc, p->section);
-            return 2;
-        }
-        p->at = site ? SIL_AT_SITE : point ? SIL_AT_POINT : SIL_AT_BODY;
-        if ((p->seen & (1u << PK_POINT_FIXED)) && !point) {
-            snprintf(err, errlen, "%s: [%s] point_fixed needs a point", loc, p->section);
-            return 2;
-        }
-        if (2.0 * p->ramp_s > p->duration_s + 1e-12) {
-            snprintf(err, errlen, "%s: [%s] ramp_s (%g s) must be at most half of duration_s (%g s)",
-                     loc, p->section, p->ramp_s, p->duration_s);
-            return 2;
-        }
-        if (p->start_s >= sc->duration_s) {
-            snprintf(err, errlen, "%s: [%s] start_s (%g s) is not before the end of the run "
-                     "([scenario] duration_s = %g s)", loc, p->section, p->start_s, sc->duration_s);
-            return 2;
-        }
-        if (p->duration_s < SIL_SCENARIO_TICK_S - 1e-12) {
-            snprintf(err, errlen, "%s: [%s] duration_s (%g s) is shorter than one tick (%g s): the "
-                     "push is held per tick", loc, p->section, p->duration_s, SIL_SCENARIO_TICK_S);
-            return 2;
-        }
-        {
-            int64_t k0, k1, n = sil_ticks_of(sc->duration_s);
-            sil_push_ticks(p, &k0, &k1);
-            if (k1 <= k0 || k0 >= n) {
-                snprintf(err, errlen, "%s: [%s] the push (from %g s for %g s) covers no tick of the "
-                         "run (ticks every %g s up to %g s): it would never act", loc, p->section,
-                         p->start_s, p->duration_s, SIL_SCENARIO_TICK_S,
-                         (double)(n - 1) * SIL_SCENARIO_TICK_S);
-                return 2;
-            }
-        }
-    }
-    if (!sc->noise_enabled) { /* a noise setting without the noise: the run would ignore it */
-        for (int k = 1; scn_fixed_keys[SEC_NOISE][k].key; k++) {
-            if (!(sc->seen[SEC_NOISE] & (1u << k))) continue;
-            where(sc, sc->section_line[SEC_NOISE], loc, sizeof loc);
-            snprintf(err, errlen, "%s: [noise] %s is given but the noise is off: add 'enabled = on' "
-                     "(or --set noise.enabled=on), or remove it", loc, scn_fixed_keys[SEC_NOISE][k].key);
+    return 0;
+}
+
+/* A push's point of application (one of site, body, point) and its times. */
+static int push_finish(const sil_scenario_t *sc, sil_push_t *p, char *err, size_t errlen)
+{
+    char loc[SIL_TEXT_LEN + 16];
+    bool site = p->seen & (1u << PK_SITE), body = p->seen & (1u << PK_BODY),
+         point = p->seen & (1u << PK_POINT);
+    int64_t k0, k1, n = sil_ticks_of(sc->duration_s);
+    where(sc, p->line, loc, sizeof loc);
+    for (int k = 0; scn_k_push[k].key; k++) {
+        if (scn_k_push[k].required && !(p->seen & (1u << k))) {
+            snprintf(err, errlen, "%s: [%s] is missing required key '%s'", loc, p->section,
+                     scn_k_push[k].key);
             return 2;
         }
     }
-    if (faults_finish(sc, err, errlen) != 0) return 2;
-    if (sc->support != SIL_SUPPORT_DOUBLE && sc->support_request_s >= sc->duration_s) {
-        where(sc, sc->section_line[SEC_SUPPORT], loc, sizeof loc);
-        snprintf(err, errlen, "%s: [support] request_s (%g s) is not before the end of the run (%g s)",
-                 loc, sc->support_request_s, sc->duration_s);
+    if (site && (body || point)) {
+        snprintf(err, errlen, "%s: [%s] give either site, or body, or point (with an optional "
+                 "body), not several", loc, p->section);
         return 2;
     }
-    if (sc->garbage_s >= sc->duration_s) {
-        where(sc, sc->section_line[SEC_INJECT], loc, sizeof loc);
-        snprintf(err, errlen, "%s: [inject] garbage_s (%g s) is not before the end of the run (%g s)",
-                 loc, sc->garbage_s, sc->duration_s);
+    if (!site && !body && !point) {
+        snprintf(err, errlen, "%s: [%s] is missing the point of application: site, body or point",
+                 loc, p->section);
         return 2;
     }
-    if (sc->nan_s >= sc->duration_s) {
-        where(sc, sc->section_line[SEC_INJECT], loc, sizeof loc);
-        snprintf(err, errlen, "%s: [inject] nan_s (%g s) is not before the end of the run (%g s)",
-                 loc, sc->nan_s, sc->duration_s);
+    p->at = site ? SIL_AT_SITE : point ? SIL_AT_POINT : SIL_AT_BODY;
+    if ((p->seen & (1u << PK_POINT_FIXED)) && !point) {
+        snprintf(err, errlen, "%s: [%s] point_fixed needs a point", loc, p->section);
         return 2;
     }
-    {
-        static ctl_params_t p;
-        static ctl_state_t st;
-        ctl_status_t rc;
-        ctl_params_default(&p);
-        p.cpg_enabled = sc->cpg_enabled;
-        for (int i = 0; i < sc->n_override; i++)
-            (void)ctl_params_set(&p, sc->override_name[i], sc->override_value[i]);
-        rc = ctl_init(&p, &st);
-        if (rc != CTL_OK) {
-            int i = sil_scenario_rejected_override(sc);
-            if (i >= 0) {
-                if (sc->override_line[i] > 0) where(sc, sc->override_line[i], loc, sizeof loc);
-                else snprintf(loc, sizeof loc, "--set controller.%s", sc->override_name[i]);
-                snprintf(err, errlen, "%s: [controller] %s = %g is rejected by ctl_init (status %d, "
-                         "CTL_ERR_PARAMS: outside the parameter's valid range, docs/controller.md)",
-                         loc, sc->override_name[i], (double)sc->override_value[i], (int)rc);
-            } else {
-                where(sc, sc->controller_line, loc, sizeof loc);
-                snprintf(err, errlen, "%s: [controller] parameters rejected by ctl_init (status %d, "
-                         "CTL_ERR_PARAMS): no single override is the cause; together they are "
-                         "inconsistent", loc, (int)rc);
-            }
-            return 2;
-        }
+    if (2.0 * p->ramp_s > p->duration_s + 1e-12) {
+        snprintf(err, errlen, "%s: [%s] ramp_s (%g s) must be at most half of duration_s (%g s)",
+                 loc, p->section, p->ramp_s, p->duration_s);
+        return 2;
+    }
+    if (p->start_s >= sc->duration_s) {
+        snprintf(err, errlen, "%s: [%s] start_s (%g s) is not before the end of the run "
+                 "([scenario] duration_s = %g s)", loc, p->section, p->start_s, sc->duration_s);
+        return 2;
+    }
+    if (p->duration_s < SIL_SCENARIO_TICK_S - 1e-12) {
+        snprintf(err, errlen, "%s: [%s] duration_s (%g s) is shorter than one tick (%g s): the "
+                 "push is held per tick", loc, p->section, p->duration_s, SIL_SCENARIO_TICK_S);
+        return 2;
+    }
+    sil_push_ticks(p, &k0, &k1);
+    if (k1 <= k0 || k0 >= n) {
+        snprintf(err, errlen, "%s: [%s] the push (from %g s for %g s) covers no tick of the "
+                 "run (ticks every %g s up to %g s): it would never act", loc, p->section,
+                 p->start_s, p->duration_s, SIL_SCENARIO_TICK_S,
+                 (double)(n - 1) * SIL_SCENARIO_TICK_S);
+        return 2;
     }
     return 0;
+}
+
+/* A noise setting without the noise: the run would ignore it. */
+static int noise_finish(const sil_scenario_t *sc, char *err, size_t errlen)
+{
+    char loc[SIL_TEXT_LEN + 16];
+    if (sc->noise_enabled) return 0;
+    for (int k = 1; scn_fixed_keys[SEC_NOISE][k].key; k++) {
+        if (!(sc->seen[SEC_NOISE] & (1u << k))) continue;
+        where(sc, sc->section_line[SEC_NOISE], loc, sizeof loc);
+        snprintf(err, errlen, "%s: [noise] %s is given but the noise is off: add 'enabled = on' "
+                 "(or --set noise.enabled=on), or remove it", loc, scn_fixed_keys[SEC_NOISE][k].key);
+        return 2;
+    }
+    return 0;
+}
+
+/* The times that must fall before the end of the run (< 0: not given). */
+static int times_finish(const sil_scenario_t *sc, char *err, size_t errlen)
+{
+    const struct { int section; const char *key; double t_s; } times[] = {
+        {SEC_SUPPORT, "request_s", sc->support != SIL_SUPPORT_DOUBLE ? sc->support_request_s : -1.0},
+        {SEC_INJECT, "garbage_s", sc->garbage_s},
+        {SEC_INJECT, "nan_s", sc->nan_s},
+    };
+    char loc[SIL_TEXT_LEN + 16];
+    for (size_t i = 0; i < sizeof times / sizeof times[0]; i++) {
+        if (times[i].t_s < sc->duration_s) continue;
+        where(sc, sc->section_line[times[i].section], loc, sizeof loc);
+        snprintf(err, errlen, "%s: [%s] %s (%g s) is not before the end of the run (%g s)", loc,
+                 scn_fixed_names[times[i].section], times[i].key, times[i].t_s, sc->duration_s);
+        return 2;
+    }
+    return 0;
+}
+
+/* The controller parameters with every override: accepted by ctl_init, or the override
+ * that alone makes it reject them named. */
+static int controller_finish(const sil_scenario_t *sc, char *err, size_t errlen)
+{
+    static ctl_params_t p;
+    static ctl_state_t st;
+    char loc[SIL_TEXT_LEN + 16];
+    ctl_status_t rc;
+    int i;
+    ctl_params_default(&p);
+    p.cpg_enabled = sc->cpg_enabled;
+    for (i = 0; i < sc->n_override; i++)
+        (void)ctl_params_set(&p, sc->override_name[i], sc->override_value[i]);
+    rc = ctl_init(&p, &st);
+    if (rc == CTL_OK) return 0;
+    i = sil_scenario_rejected_override(sc);
+    if (i >= 0) {
+        if (sc->override_line[i] > 0) where(sc, sc->override_line[i], loc, sizeof loc);
+        else snprintf(loc, sizeof loc, "--set controller.%s", sc->override_name[i]);
+        snprintf(err, errlen, "%s: [controller] %s = %g is rejected by ctl_init (status %d, "
+                 "CTL_ERR_PARAMS: outside the parameter's valid range, docs/controller.md)",
+                 loc, sc->override_name[i], (double)sc->override_value[i], (int)rc);
+    } else {
+        where(sc, sc->controller_line, loc, sizeof loc);
+        snprintf(err, errlen, "%s: [controller] parameters rejected by ctl_init (status %d, "
+                 "CTL_ERR_PARAMS): no single override is the cause; together they are "
+                 "inconsistent", loc, (int)rc);
+    }
+    return 2;
+}
+
+int sil_scenario_finish(sil_scenario_t *sc, char *err, size_t errlen)
+{
+    if (model_finish(sc, err, errlen) != 0) return 2;
+    if (required_finish(sc, err, errlen) != 0) return 2;
+    for (int i = 0; i < sc->n_push; i++)
+        if (push_finish(sc, &sc->push[i], err, errlen) != 0) return 2;
+    if (noise_finish(sc, err, errlen) != 0) return 2;
+    if (faults_finish(sc, err, errlen) != 0) return 2;
+    if (times_finish(sc, err, errlen) != 0) return 2;
+    return controller_finish(sc, err, errlen);
 }
 
 int sil_scenario_rejected_override(const sil_scenario_t *sc)
@@ -232,182 +371,3 @@ const char *sil_support_name(sil_support_t s)
 {
     return s == SIL_SUPPORT_LEFT ? "left" : s == SIL_SUPPORT_RIGHT ? "right" : "double";
 }
-
-static void json_vec3(FILE *f, const double v[3])
-{
-    fputc('[', f);
-    for (int i = 0; i < 3; i++) {
-        if (i) fputs(", ", f);
-        sil_json_num(f, v[i]);
-    }
-    fputc(']', f);
-}
-
-static void json_push(FILE *f, const sil_push_t *p)
-{
-    fputs("{\"section\": ", f);
-    sil_json_str(f, p->section);
-    fputs(", \"force_n\": ", f);
-    json_vec3(f, p->force_n);
-    if (p->at == SIL_AT_SITE) {
-        fputs(", \"site\": ", f);
-        sil_json_str(f, p->site);
-    } else {
-        fputs(", \"body\": ", f);
-        sil_json_str(f, p->body);
-        if (p->at == SIL_AT_POINT) {
-            fputs(", \"point_m\": ", f);
-            json_vec3(f, p->point_m);
-            if (p->point_fixed) fputs(", \"point_fixed\": true", f);
-        }
-    }
-    fputs(", \"start_s\": ", f);
-    sil_json_num(f, p->start_s);
-    fputs(", \"duration_s\": ", f);
-    sil_json_num(f, p->duration_s);
-    fputs(", \"ramp_s\": ", f);
-    sil_json_num(f, p->ramp_s);
-    fputs("}", f);
-}
-
-static void json_faults(FILE *f, const sil_faults_t *x)
-{
-    static const char *const fsr[] = {"none", "dead", "stuck"};
-    static const char *const cells[] = {"fl", "fr", "rl", "rr"};
-    fprintf(f, ", \"faults\": {\"sensor_latency_ticks\": %d, \"command_loss_rate\": ",
-            x->sensor_latency_ticks);
-    sil_json_num(f, x->command_loss_rate);
-    fprintf(f, ", \"command_loss_seed\": %llu, \"fsr_fault\": \"%s\"",
-            (unsigned long long)x->command_loss_seed, fsr[x->fsr]);
-    if (x->fsr != SIL_FSR_OK) {
-        fprintf(f, ", \"fsr_foot\": \"%s\", \"fsr_cell\": \"%s\"",
-                x->fsr_foot == NAO_SIDE_LEFT ? "left" : "right", cells[x->fsr_cell & 3]);
-        if (x->fsr == SIL_FSR_STUCK) {
-            fputs(", \"fsr_stuck_n\": ", f);
-            sil_json_num(f, x->fsr_stuck_n);
-        }
-    }
-    fputs(", \"imu_acc_bias_m_s2\": ", f);
-    json_vec3(f, x->acc_bias_m_s2);
-    fputs(", \"imu_gyro_bias_rad_s\": ", f);
-    json_vec3(f, x->gyro_bias_rad_s);
-    fputs(", \"torso_angle_bias_rad\": [", f);
-    sil_json_num(f, x->torso_angle_bias_rad[0]);
-    fputs(", ", f);
-    sil_json_num(f, x->torso_angle_bias_rad[1]);
-    fputs("], \"mass_scale\": ", f);
-    sil_json_num(f, x->mass_scale);
-    fputs(", \"mass_body\": ", f);
-    if (x->mass_body[0]) sil_json_str(f, x->mass_body);
-    else fputs("null", f);
-    fputs(", \"floor_friction\": ", f);
-    if (x->floor_friction >= 0.0) sil_json_num(f, x->floor_friction);
-    else fputs("null", f);
-    fputs("}", f);
-}
-
-static void json_body(const sil_scenario_t *sc, FILE *f, bool with_file)
-{
-    static const char *const nan_names[] = {"none", "joint", "fsr", "acc", "gyro", "torso_angle"};
-    fputs("{", f);
-    if (with_file) {
-        fputs("\"file\": ", f);
-        sil_json_str(f, sc->file);
-        fputs(", ", f);
-    }
-    fputs("\"name\": ", f);
-    sil_json_str(f, sc->name);
-    fputs(", \"description\": ", f);
-    sil_json_str(f, sc->description);
-    fputs(", \"duration_s\": ", f);
-    sil_json_num(f, sc->duration_s);
-    fprintf(f, ", \"support\": \"%s\", \"support_request_s\": ", sil_support_name(sc->support));
-    sil_json_num(f, sc->support_request_s);
-    fprintf(f, ", \"cpg_enabled\": %s, \"push\": ", sc->cpg_enabled ? "true" : "false");
-    if (sc->n_push > 0) json_push(f, &sc->push[0]);
-    else fputs("null", f);
-    fputs(", \"pushes\": [", f);
-    for (int i = 0; i < sc->n_push; i++) {
-        if (i) fputs(", ", f);
-        json_push(f, &sc->push[i]);
-    }
-    fprintf(f, "], \"noise\": {\"enabled\": %s, \"seed\": %llu, \"joint_rad\": ",
-            sc->noise_enabled ? "true" : "false", (unsigned long long)sc->noise_seed);
-    sil_json_num(f, sc->noise_joint_rad);
-    fputs(", \"fsr_n\": ", f);
-    sil_json_num(f, sc->noise_fsr_n);
-    fputs(", \"acc_m_s2\": ", f);
-    sil_json_num(f, sc->noise_acc_m_s2);
-    fputs(", \"gyro_rad_s\": ", f);
-    sil_json_num(f, sc->noise_gyro_rad_s);
-    fputs(", \"torso_angle_rad\": ", f);
-    sil_json_num(f, sc->noise_angle_rad);
-    fputs("}, \"controller\": {", f);
-    for (int i = 0; i < sc->n_override; i++) {
-        if (i) fputs(", ", f);
-        sil_json_str(f, sc->override_name[i]);
-        fputs(": ", f);
-        sil_json_num(f, (double)sc->override_value[i]);
-    }
-    fputs("}, \"bench\": {\"timeout_s\": ", f);
-    sil_json_num(f, sc->timeout_s);
-    fputs(", \"fall_tilt_rad\": ", f);
-    sil_json_num(f, sc->fall_tilt_rad);
-    fputs(", \"fall_com_z_m\": ", f);
-    sil_json_num(f, sc->fall_com_z_m);
-    fputs(", \"touchdown_n\": ", f);
-    sil_json_num(f, sc->touchdown_n);
-    fputs(", \"liftoff_n\": ", f);
-    sil_json_num(f, sc->liftoff_n);
-    fprintf(f, ", \"stop_on_fall\": %s", sc->stop_on_fall ? "true" : "false");
-    if (sc->one_hip_yaw_pitch) fputs(", \"one_hip_yaw_pitch\": true", f); /* only when set: other run ids unchanged */
-    fputs("}, \"inject\": {\"nan_s\": ", f);
-    sil_json_num(f, sc->nan_s >= 0.0 ? sc->nan_s : NAN);
-    if (sc->garbage_s >= 0.0) { /* only when set: the echo (and run id) of other runs is unchanged */
-        fputs(", \"garbage_s\": ", f);
-        sil_json_num(f, sc->garbage_s);
-    }
-    fprintf(f, ", \"nan_field\": \"%s\"}, \"model\": {\"profile\": \"%s\", \"stiffness_scale\": ",
-            nan_names[sc->nan_field], nao_servo_name(sc->plant.servo));
-    sil_json_num(f, sc->plant.stiffness_scale);
-    fputs(", \"damping_scale\": ", f);
-    sil_json_num(f, sc->plant.damping_scale);
-    fputs(", \"torque_scale\": ", f);
-    sil_json_num(f, sc->plant.torque_scale);
-    fprintf(f, ", \"sole\": \"%s\", \"timestep_s\": ", nao_sole_name(sc->plant.sole));
-    sil_json_num(f, sc->plant.timestep_s);
-    if (sc->plant.servo == NAO_SERVO_REFERENCE) { /* only there: other runs' echo unchanged */
-        fputs(", \"pid_i_scale\": ", f);
-        sil_json_num(f, sc->plant.pid_i_scale);
-        fputs(", \"pid_d_scale\": ", f);
-        sil_json_num(f, sc->plant.pid_d_scale);
-        fputs(", \"contact_stiffness_scale\": ", f);
-        sil_json_num(f, sc->plant.contact_stiffness_scale);
-        fputs(", \"contact_damping_scale\": ", f);
-        sil_json_num(f, sc->plant.contact_damping_scale);
-    }
-    fputs("}", f);
-    /* only with a fault: the echo (and run id) of a run without faults is unchanged */
-    if (sil_faults_active(&sc->faults)) json_faults(f, &sc->faults);
-    fputs("}", f);
-}
-
-void sil_scenario_json(const sil_scenario_t *sc, FILE *f)
-{
-    json_body(sc, f, true);
-}
-
-uint64_t sil_scenario_hash(const sil_scenario_t *sc)
-{
-    char *buf = NULL;
-    size_t n = 0;
-    uint64_t h = SIL_FNV_OFFSET;
-    FILE *f = open_memstream(&buf, &n);
-    if (!f) return h;
-    json_body(sc, f, false);
-    fclose(f);
-    h = sil_fnv1a(buf, n, h);
-    free(buf);
-    return h;
-}
-

@@ -1,9 +1,10 @@
 /* Scenario reader: libinih does the INI syntax; this file reads the file or string, counts
  * lines (Debian's libinih is built without line numbers in the handler), sees section
  * headers before the handler does, rejects over-long lines instead of letting them split,
- * and hands each key to scn_apply (scenario_keys.c). Every message names file:line. */
+ * and hands each header and each key to its caller's sink (scenario_keys.c, above it). Every
+ * message names file:line. */
 #define _POSIX_C_SOURCE 200809L
-#include "scenario_int.h"
+#include "scenario_ini.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -12,15 +13,19 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "sil_util.h"
-
-void scn_fail(ctx_t *c, const char *fmt, const char *a, const char *b, const char *d)
+void scn_fail(scn_reader_t *r, const char *fmt, const char *a, const char *b, const char *d)
 {
     char msg[SIL_ERR_LEN / 2];
-    if (c->failed) return;
+    if (r->failed) return;
     snprintf(msg, sizeof msg, fmt, a, b, d);
-    snprintf(c->err, sizeof c->err, "%s:%d: %s", c->sc->file, c->line, msg);
-    c->failed = true;
+    snprintf(r->err, sizeof r->err, "%s:%d: %s", r->file, r->line, msg);
+    r->failed = true;
+}
+
+const char *scn_message(const scn_reader_t *r)
+{
+    size_t skip = (size_t)snprintf(NULL, 0, "%s:%d: ", r->file, r->line);
+    return strlen(r->err) > skip ? r->err + skip : r->err;
 }
 
 const char *scn_trim_left(const char *s)
@@ -29,66 +34,50 @@ const char *scn_trim_left(const char *s)
     return s;
 }
 
+void scn_reader_init(scn_reader_t *r, const char *file, const scn_sink_t *sink)
+{
+    memset(r, 0, sizeof *r);
+    r->file = file;
+    r->sink = sink;
+}
+
 /* Called by the reader for every "[...]" line, before libinih sees it. */
-static void section_header(ctx_t *c, const char *s)
+static void section_header(scn_reader_t *r, const char *s)
 {
     const char *end = strchr(s, ']');
     char name[SIL_NAME_LEN];
     size_t n;
-    int i;
     if (!end) return; /* libinih reports the syntax error */
     n = (size_t)(end - s - 1);
     if (n >= sizeof name) {
-        scn_fail(c, "section name too long", "", "", "");
+        scn_fail(r, "section name too long", "", "", "");
         return;
     }
     memcpy(name, s + 1, n);
     name[n] = '\0';
-    i = scn_find_fixed(name);
-    if (i >= 0) {
-        if (c->sc->section_line[i] != 0) {
-            scn_fail(c, "section [%s] appears twice", name, "", "");
-            return;
-        }
-        c->sc->section_line[i] = c->line;
-    } else if (strcmp(name, "controller") == 0) {
-        if (c->sc->controller_line != 0) {
-            scn_fail(c, "section [%s] appears twice", name, "", "");
-            return;
-        }
-        c->sc->controller_line = c->line;
-    } else if (scn_is_push_section(name)) {
-        if (scn_find_push(c->sc, name) >= 0) {
-            scn_fail(c, "section [%s] appears twice", name, "", "");
-            return;
-        }
-        if (scn_add_push(c->sc, name, c->line) < 0) scn_fail(c, "too many push sections (at most 4)", "", "", "");
-    } else {
-        scn_fail(c, "unknown section [%s] (known: scenario, support, cpg, push, push.LABEL, noise, "
-                "controller, bench, inject, model, faults)", name, "", "");
-    }
+    r->sink->section(r->sink->user, r, name);
 }
 
 /* libinih reader: one line per call, counted. */
 static char *reader(char *str, int num, void *stream)
 {
-    ctx_t *c = stream;
+    scn_reader_t *r = stream;
     size_t n = 0, cap = (size_t)num - 1;
     bool eol = false, any = false;
     int ch;
-    if (c->failed) return NULL;
+    if (r->failed) return NULL;
     while (!eol) {
-        if (c->f) ch = fgetc(c->f);
-        else ch = c->text[c->pos] ? (unsigned char)c->text[c->pos++] : EOF;
+        if (r->f) ch = fgetc(r->f);
+        else ch = r->text[r->pos] ? (unsigned char)r->text[r->pos++] : EOF;
         if (ch == EOF) break;
-        if (++c->bytes > SIL_SCENARIO_MAX_BYTES) {
-            c->line++;
-            scn_fail(c, "the file is longer than %s bytes: not a scenario", "65536", "", "");
+        if (++r->bytes > SIL_SCENARIO_MAX_BYTES) {
+            r->line++;
+            scn_fail(r, "the file is longer than %s bytes: not a scenario", "65536", "", "");
             return NULL;
         }
         if (ch == '\0') {
-            c->line++;
-            scn_fail(c, "a NUL byte: not a text file", "", "", "");
+            r->line++;
+            scn_fail(r, "a NUL byte: not a text file", "", "", "");
             return NULL;
         }
         any = true;
@@ -97,96 +86,51 @@ static char *reader(char *str, int num, void *stream)
         else if (!eol) n = cap + 1; /* mark overflow, keep consuming */
     }
     if (!any) return NULL;
-    c->line++;
-    c->sc->n_lines = c->line;
+    r->line++;
+    r->n_lines = r->line;
     if (n > cap) {
-        scn_fail(c, "line too long (at most 196 characters)", "", "", "");
+        scn_fail(r, "line too long (at most 196 characters)", "", "", "");
         return NULL;
     }
     str[n] = '\0';
-    if (*scn_trim_left(str) == '[') section_header(c, scn_trim_left(str));
-    return c->failed ? NULL : str;
+    if (*scn_trim_left(str) == '[') section_header(r, scn_trim_left(str));
+    return r->failed ? NULL : str;
 }
 
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
-    ctx_t *c = user;
-    if (c->failed) return 0;
-    return scn_apply(c, section, name, value, false) ? 1 : 0;
+    scn_reader_t *r = user;
+    if (r->failed) return 0;
+    return r->sink->key(r->sink->user, r, section, name, value) ? 1 : 0;
 }
 
-/* ---- public ---------------------------------------------------------------------------- */
-
-static void defaults(sil_scenario_t *sc, const char *label)
-{
-    const char *base, *dot;
-    size_t n;
-    memset(sc, 0, sizeof *sc);
-    snprintf(sc->file, sizeof sc->file, "%s", label);
-    base = strrchr(label, '/');
-    base = base ? base + 1 : label;
-    dot = strrchr(base, '.');
-    n = dot ? (size_t)(dot - base) : strlen(base);
-    if (n >= sizeof sc->name) n = sizeof sc->name - 1;
-    memcpy(sc->name, base, n);
-    sc->name[n] = '\0';
-    sc->support = SIL_SUPPORT_DOUBLE;
-    sc->support_request_s = 3.0;
-    sc->noise_seed = 1;
-    /* noise sigmas of the order of the NAO's sensor resolution (docs/sil.md) */
-    sc->noise_joint_rad = 0.0015;
-    sc->noise_fsr_n = 0.1;
-    sc->noise_acc_m_s2 = 0.05;
-    sc->noise_gyro_rad_s = 0.005;
-    sc->noise_angle_rad = 0.002;
-    sc->timeout_s = 10.0; /* a hang detector, not a speed check: generous for loaded hosts */
-    sc->fall_tilt_rad = 0.6;
-    sc->fall_com_z_m = 0.16;
-    sc->touchdown_n = 2.0;
-    sc->liftoff_n = 0.5;
-    sc->nan_s = -1.0;
-    sc->garbage_s = -1.0;
-    sc->nan_field = SIL_NAN_GYRO;
-    sc->faults.command_loss_seed = 1;
-    sc->faults.mass_scale = 1.0;
-    sc->faults.floor_friction = -1.0; /* the model's */
-    {
-        const nao_plant_t plant = NAO_PLANT_DEFAULT_INIT;
-        sc->plant = plant;
-    }
-}
-
-static int run_parse(sil_scenario_t *sc, ctx_t *c, char *err, size_t errlen)
+static int run_parse(scn_reader_t *r, char *err, size_t errlen)
 {
     int rc;
-    c->sc = sc;
     ini_allow_multiline = false;      /* an indented line is a line of its own */
     ini_stop_on_first_error = true;
-    rc = ini_parse_stream(reader, c, handler, c);
-    if (c->failed) {
-        snprintf(err, errlen, "%s", c->err);
+    rc = ini_parse_stream(reader, r, handler, r);
+    if (r->failed) {
+        snprintf(err, errlen, "%s", r->err);
         return 2;
     }
     if (rc > 0) {
         snprintf(err, errlen, "%s:%d: syntax error (expected '[section]', 'key = value' or a "
-                 "comment starting with ';' or '#')", sc->file, rc);
+                 "comment starting with ';' or '#')", r->file, rc);
         return 2;
     }
     if (rc != 0) {
-        snprintf(err, errlen, "%s: cannot parse (libinih error %d)", sc->file, rc);
+        snprintf(err, errlen, "%s: cannot parse (libinih error %d)", r->file, rc);
         return 2;
     }
     return 0;
 }
 
-int sil_scenario_load(sil_scenario_t *sc, const char *path, char *err, size_t errlen)
+int scn_read_file(scn_reader_t *r, const char *path, char *err, size_t errlen)
 {
-    static ctx_t c;
     int rc;
     struct stat st;
     int fd;
-    defaults(sc, path);
-    memset(&c, 0, sizeof c);
     /* O_NONBLOCK: opening a FIFO must not wait for a writer; the check below refuses it */
     fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) {
@@ -199,8 +143,8 @@ int sil_scenario_load(sil_scenario_t *sc, const char *path, char *err, size_t er
         close(fd);
         return 2;
     }
-    c.f = fdopen(fd, "r");
-    if (!c.f) {
+    r->f = fdopen(fd, "r");
+    if (!r->f) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         close(fd);
         return 2;
@@ -208,88 +152,17 @@ int sil_scenario_load(sil_scenario_t *sc, const char *path, char *err, size_t er
     if (st.st_size > SIL_SCENARIO_MAX_BYTES) {
         snprintf(err, errlen, "%s: %lld bytes, more than a scenario may have (%d)", path,
                  (long long)st.st_size, SIL_SCENARIO_MAX_BYTES);
-        fclose(c.f);
+        fclose(r->f);
         return 2;
     }
-    rc = run_parse(sc, &c, err, errlen);
-    fclose(c.f);
+    rc = run_parse(r, err, errlen);
+    fclose(r->f);
+    r->f = NULL;
     return rc;
 }
 
-int sil_scenario_load_string(sil_scenario_t *sc, const char *label, const char *text,
-                             char *err, size_t errlen)
+int scn_read_string(scn_reader_t *r, const char *text, char *err, size_t errlen)
 {
-    static ctx_t c;
-    defaults(sc, label);
-    memset(&c, 0, sizeof c);
-    c.text = text;
-    return run_parse(sc, &c, err, errlen);
-}
-
-int sil_scenario_set(sil_scenario_t *sc, const char *assignment, char *err, size_t errlen)
-{
-    static ctx_t c;
-    char buf[SIL_TEXT_LEN], *eq, *dot, *value;
-    if (strlen(assignment) >= sizeof buf) {
-        snprintf(err, errlen, "--set %s: too long", assignment);
-        return 2;
-    }
-    memcpy(buf, assignment, strlen(assignment) + 1);
-    eq = strchr(buf, '=');
-    if (!eq) {
-        snprintf(err, errlen, "--set %s: expected section.key=value", assignment);
-        return 2;
-    }
-    *eq = '\0';
-    value = (char *)scn_trim_left(eq + 1);
-    /* controller parameter names contain dots ("cpg.kx_m"): the section is "controller";
-       otherwise the key follows the last dot ("push.side.force_n") */
-    dot = strncmp(buf, "controller.", 11) == 0 ? buf + 10 : strrchr(buf, '.');
-    if (!dot || dot == buf || dot[1] == '\0') {
-        snprintf(err, errlen, "--set %s: expected section.key=value", assignment);
-        return 2;
-    }
-    *dot = '\0';
-    memset(&c, 0, sizeof c);
-    c.sc = sc;
-    if (!scn_apply(&c, buf, dot + 1, value, true)) {
-        /* scn_fail() wrote "file:0: msg"; restate with the --set argument as the location */
-        size_t skip = strlen(sc->file) + 4; /* "FILE:0: " */
-        snprintf(err, errlen, "--set %s: %s", assignment,
-                 strlen(c.err) > skip ? c.err + skip : c.err);
-        return 2;
-    }
-    return 0;
-}
-
-
-/* The key of "section.key=value" without the blanks around it: [*start, *start + len). */
-static size_t set_key(const char *assignment, const char **start)
-{
-    const char *eq = strchr(assignment, '='), *end;
-    const char *k = scn_trim_left(assignment);
-    end = eq ? eq : assignment + strlen(assignment);
-    while (end > k && (end[-1] == ' ' || end[-1] == '\t')) end--;
-    *start = k;
-    return (size_t)(end - k);
-}
-
-int sil_scenario_sets(sil_scenario_t *sc, const char *const *assignments, int n, char *err,
-                      size_t errlen)
-{
-    for (int i = 0; i < n; i++) {
-        const char *ki;
-        const size_t li = set_key(assignments[i], &ki);
-        for (int j = 0; j < i && li > 0; j++) {
-            const char *kj;
-            const size_t lj = set_key(assignments[j], &kj);
-            if (li == lj && strncmp(ki, kj, li) == 0) {
-                snprintf(err, errlen, "--set %s: %.*s is already set by --set %s (give each key once)",
-                         assignments[i], (int)li, ki, assignments[j]);
-                return 2;
-            }
-        }
-        if (sil_scenario_set(sc, assignments[i], err, errlen) != 0) return 2;
-    }
-    return 0;
+    r->text = text;
+    return run_parse(r, err, errlen);
 }

@@ -1,5 +1,6 @@
-/* Private to the scenario parser (scenario_ini.c, scenario_keys.c, scenario.c): the key
- * tables' types, the parse context, and the functions the three files share. */
+/* Private to the scenario parser: the keys layer (scenario_keys.c: the key tables' types,
+ * the tables, reading a scenario into sil_scenario_t through the reader scenario_ini.h)
+ * as the resolved scenario (scenario.c) above it uses it. */
 #ifndef SIL_SCENARIO_INT_H
 #define SIL_SCENARIO_INT_H
 
@@ -37,37 +38,24 @@ enum { FK_LATENCY, FK_LOSS_RATE, FK_LOSS_SEED, FK_FSR, FK_FSR_FOOT, FK_FSR_CELL,
        FK_ACC_BIAS, FK_GYRO_BIAS, FK_ANGLE_BIAS, FK_MASS_SCALE, FK_MASS_BODY, FK_FRICTION };
 
 enum { PK_FORCE, PK_SITE, PK_BODY, PK_POINT, PK_START, PK_DURATION, PK_RAMP, PK_POINT_FIXED };
-#define SIL_SCENARIO_MAX_BYTES 65536 /* a scenario is a few hundred bytes */
 
 /* The key tables (scenario_keys.c): one per fixed section, in SEC_* order, and [push*]. */
 extern const char *const scn_fixed_names[SEC_FIXED_COUNT];
 extern const key_t_ *const scn_fixed_keys[SEC_FIXED_COUNT];
 extern const key_t_ scn_k_push[];
 
-/* The parse context of one load or --set. */
-typedef struct {
-    sil_scenario_t *sc;
-    FILE *f;            /* file source, or                                  */
-    const char *text;   /* string source                                    */
-    size_t pos;
-    int line;           /* line the reader returned last (1-based)          */
-    long bytes;         /* read so far (bounded by SIL_SCENARIO_MAX_BYTES)   */
-    char err[SIL_ERR_LEN];
-    bool failed;
-    int key_line[SEC_FIXED_COUNT][16];
-    int push_key_line[SIL_MAX_PUSHES][16];
-} ctx_t;
+/* scenario_values.c: a decimal number (the one grammar of every value), and a value
+ * checked against its key's entry and stored at base + k->off; false with the reason in msg. */
+bool scn_parse_double(const char *s, double *out);
+bool scn_set_value(const key_t_ *k, void *base, const char *value, char *msg, size_t len);
 
-
-/* scenario_ini.c: the first failure, as "file:line: msg" (fmt takes three strings). */
-void scn_fail(ctx_t *c, const char *fmt, const char *a, const char *b, const char *d);
-const char *scn_trim_left(const char *s);
-
-/* scenario_keys.c: the sections, and section.key = value checked against its table. */
-int scn_find_fixed(const char *name);
-bool scn_is_push_section(const char *name);
-int scn_find_push(const sil_scenario_t *sc, const char *name);
-int scn_add_push(sil_scenario_t *sc, const char *name, int line);
-bool scn_apply(ctx_t *c, const char *section, const char *key, const char *value, bool from_set);
+/* Read path or text into sc (its defaults set, sc->file the name in messages): every header
+ * and key checked against the tables. 0, or 2 with a "file:line: ..." message in err. */
+int scn_load_file(sil_scenario_t *sc, const char *path, char *err, size_t errlen);
+int scn_load_string(sil_scenario_t *sc, const char *text, char *err, size_t errlen);
+/* --set section.key = value, checked as a file's line is (a repeat replaces the value).
+ * true, or false with the message (without a location) in msg. */
+bool scn_set(sil_scenario_t *sc, const char *section, const char *key, const char *value,
+             char *msg, size_t len);
 
 #endif /* SIL_SCENARIO_INT_H */
