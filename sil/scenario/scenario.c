@@ -268,9 +268,9 @@ static int push_finish(const sil_scenario_t *sc, sil_push_t *p, char *err, size_
 /* A noise setting without the noise: the run would ignore it. */
 static int noise_finish(const sil_scenario_t *sc, char *err, size_t errlen)
 {
-    char loc[SIL_TEXT_LEN + 16];
     if (sc->noise_enabled) return 0;
     for (int k = 1; scn_fixed_keys[SEC_NOISE][k].key; k++) {
+        char loc[SIL_TEXT_LEN + 16];
         if (!(sc->seen[SEC_NOISE] & (1u << k))) continue;
         where(sc, sc->section_line[SEC_NOISE], loc, sizeof loc);
         snprintf(err, errlen, "%s: [noise] %s is given but the noise is off: add 'enabled = on' "

@@ -195,9 +195,10 @@ static void list_keys(const key_t_ *t, char *buf, size_t len)
 static int apply_key(ctx_t *c, const char *section, const key_t_ *t, void *base, uint32_t *seen,
                      int *key_line, const char *key, const char *value, bool from_set)
 {
-    char msg[SIL_ERR_LEN / 2], keys[200];
+    char msg[SIL_ERR_LEN / 2];
     int k = find_key(t, key);
     if (k < 0) {
+        char keys[200];
         list_keys(t, keys, sizeof keys);
         scn_fail(&c->r, "unknown key '%s' in [%s] (known: %s)", key, section, keys);
         return -1;
