@@ -1,6 +1,7 @@
-/* Private to the scenario parser: the keys layer (scenario_keys.c: the key tables' types,
- * the tables, reading a scenario into sil_scenario_t through the reader scenario_ini.h)
- * as the resolved scenario (scenario.c) above it uses it. */
+/* Private to the scenario parser: the keys layer as the resolved scenario (scenario.c, above
+ * it) uses it: the key tables and their types (scenario_keys.c), a value checked for its key
+ * (scenario_values.c), and reading a scenario into sil_scenario_t (the keys driving the
+ * reader, scenario_ini.h, below them). */
 #ifndef SIL_SCENARIO_INT_H
 #define SIL_SCENARIO_INT_H
 
