@@ -34,53 +34,6 @@ typedef struct {
     char out_buf[512];                  /* the default output folder, build/sil/<name> */
 } args_t;
 
-/* ---- failure and stop signals ---------------------------------------------------------- */
-
-/* SIGINT / SIGTERM / SIGHUP: the run stops at the next wait and writes its verdict (the
-   partial outputs and run.json ok: false), instead of dying with .tmp files behind. */
-static volatile sig_atomic_t g_stop_signal;
-static void on_stop_signal(int sig) { g_stop_signal = sig; }
-
-int sim_stop_signal(void) { return (int)g_stop_signal; }
-
-void sim_fail(run_t *r, int status, const char *msg)
-{
-    if (r->error[0]) return;
-    snprintf(r->error, sizeof r->error, "%s", msg);
-    r->exit_status = status;
-    r->failed_node = "sil-sim";
-}
-
-void sim_fail_ctl(run_t *r, int status, const char *msg)
-{
-    if (r->error[0]) return;
-    sim_fail(r, status, msg);
-    r->failed_node = "sil-ctl";
-}
-
-bool sim_stopped(run_t *r, int64_t k)
-{
-    char msg[128];
-    if (!g_stop_signal) return false;
-    snprintf(msg, sizeof msg, "interrupted by signal %d (%s) at tick %lld", (int)g_stop_signal,
-             g_stop_signal == SIGINT ? "SIGINT" : g_stop_signal == SIGTERM ? "SIGTERM" : "SIGHUP",
-             (long long)k);
-    sim_fail(r, 1, msg);
-    r->failed_node = NULL; /* whoever sent the signal knows why */
-    return true;
-}
-
-static void install_stop_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_stop_signal; /* no SA_RESTART: a blocking wait returns at once */
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL);
-}
-
 /* MuJoCo's stage timers (mjData.timer) count only when mjcb_time is set: microseconds. */
 static mjtNum mj_clock_us(void) { return (mjtNum)sil_now_ns() * 1e-3; }
 
@@ -272,7 +225,7 @@ static int open_link(run_t *r)
         nao_sim_close(&r->sim);
         return 1;
     }
-    install_stop_signals();
+    sim_install_stop_signals();
     sim_link_subscribe(r);
     if (r->inproc) {
         static sil_ctl_node_t ctl; /* large (the controller state): static storage */

@@ -7,6 +7,7 @@
  *   sim_faults.c  the fault model ([noise], [faults], [inject]; sim_faults.h)
  *   sim_record.c  ticks.csv, qpos.csv (sim_record.h) and run.json
  *   push.c        the scenario's pushes
+ *   sim_stop.c    how a run fails and stops (below all the others: it calls none of them)
  * Protocol and formats: docs/sil.md. */
 #ifndef SIM_RUN_H
 #define SIM_RUN_H
@@ -91,11 +92,12 @@ typedef struct {
     const char *failed_node;            /* "sil-ctl" when the controller is at fault      */
 } run_t;
 
-/* sim_main.c: the run's failure (the first one counts), and the stop signals. */
+/* sim_stop.c: the run's failure (the first one counts), and the stop signals. */
 void sim_fail(run_t *r, int status, const char *msg);
 void sim_fail_ctl(run_t *r, int status, const char *msg); /* the controller node caused it */
 int sim_stop_signal(void);              /* SIGINT, SIGTERM or SIGHUP once one arrived, else 0 */
 bool sim_stopped(run_t *r, int64_t k);  /* true (and the run failed) once a signal arrived */
+void sim_install_stop_signals(void);    /* SIGINT, SIGTERM, SIGHUP: stop at the next wait */
 
 /* sim_link.c */
 void sim_log_event(run_t *r, const char *ch, const void *data, int len);
