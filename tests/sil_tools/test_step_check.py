@@ -52,7 +52,7 @@ class Judge(unittest.TestCase):
 class RealPair(unittest.TestCase):
     def test_smoke_pair(self):
         with tempfile.TemporaryDirectory() as d:
-            cmd = [sys.executable, os.path.join(ROOT, "sil", "tools", "step_check.py"), "--ref-divisor", "2",
+            cmd = [sys.executable, os.path.join(ROOT, "sil", "analysis", "step-check"), "--ref-divisor", "2",
                    "--out", os.path.join(d, "out"), os.path.join(ROOT, "tests", "sil", "smoke.ini")]
             r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
             self.assertEqual(r.returncode, 0, r.stderr + r.stdout)

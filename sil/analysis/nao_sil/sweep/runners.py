@@ -60,7 +60,10 @@ class Runner:
         """Returns the cached answer at once, or None after submitting (collect() gives it).
         A job without a key (not resolved yet) is looked up by its arguments (runs/by_args/:
         prekey -> key, written when such a run ends); if unknown, the worker resolves it."""
-        if job["key"] is None:
+        # a run kept as a folder of the caller's naming (keep_dir) is answered from the cache
+        # only while that folder holds it
+        fresh = job.get("keep_dir") and not os.path.exists(os.path.join(job["keep_dir"], "run.json"))
+        if job["key"] is None and not fresh:
             p = os.path.join(self.index_dir, job["prekey"])
             if os.path.exists(p):
                 with open(p) as f:
@@ -68,7 +71,7 @@ class Runner:
                 c = self.cached_result(key)
                 if c is not None:
                     job["key"], job["resolved"] = key, c["scenario"]
-        c = self.cached_result(job["key"]) if job["key"] else None
+        c = self.cached_result(job["key"]) if job["key"] and not fresh else None
         if c is not None:
             self.cached += 1
             if self.bar is not None:
@@ -77,6 +80,8 @@ class Runner:
         keep = os.path.join(self.out, "run_dirs") if self.keep else None
         spec = {"key": job["key"], "scenario": job["scenario"], "sets": job["sets"],
                 "check": job["key"] is None, "keep_root": keep, "inproc": self.inproc}
+        if job.get("keep_dir"):
+            spec["keep_dir"] = job["keep_dir"]   # a run folder of the caller's naming (plant-map)
         self._submit(spec, job, tag)
         return None
 

@@ -1,19 +1,20 @@
 """One run of a sweep (sil/analysis/sil-sweep), as a local pool thread or a Dask worker runs it.
 
 Imported by name on both sides: the coordinator submits worker.run_job and a Dask
-worker imports this module itself (start the worker with PYTHONPATH=<repo>/sil/tools, in a
+worker imports this module itself (start the worker with PYTHONPATH=<repo>/sil/analysis, in a
 checkout where `make` has built the SIL binaries; docs/sil.md "Sweeps"). Everything a run
 needs is found from this file's own location (or SIL_BIN_DIR / SIL_SCENE), so a worker runs
 its own build, never the coordinator's paths. A job is plain data:
 
     {"key": hash or None, "scenario": path relative to the repository,
      "sets": [section.key=value], "check": resolve it first (sil-sim --check),
-     "keep_root": folder to keep the run folder in (as KEY/), or None}
+     "keep_root": folder to keep the run folder in (as KEY/), or None,
+     "keep_dir": (optional) the folder to keep the run folder as, whatever its key}
 
 and so is its answer: {"key", "ok", "error", "build", "metrics", "resolved"} (metrics: the
 numbers the sweep tabulates, from sil/analysis/nao_sil/report/metrics.py; with "check", the key and the
 resolved scenario found here, so that the check does not wait in the coordinator). The run folder itself is made in a temporary
-folder under the worker's build/ and removed unless keep_dir is given.
+folder under the worker's build/ and removed unless keep_root or keep_dir is given.
 
 A temporary folder (build/sweep-tmp/KEY-*) holds a lock (.lock, flock) for as long as its
 run's worker and sil-run live; each sil-run is told to end (SIGTERM) when its worker dies
@@ -201,8 +202,8 @@ def run_job(job):
         m = metrics.compute_dir(out)
         ans["metrics"] = {k: m.get(k) for k in METRICS}
         ans["ok"] = True
-        if job.get("keep_root"):
-            dst = os.path.join(job["keep_root"], ans["key"])
+        dst = job.get("keep_dir") or (job.get("keep_root") and os.path.join(job["keep_root"], ans["key"]))
+        if dst:
             os.makedirs(os.path.dirname(dst), exist_ok=True)
             if os.path.isdir(dst):
                 shutil.rmtree(dst)

@@ -16,22 +16,23 @@ criteria of docs/calibration.md, written before any controller run was judged:
 
 Outputs in DIR (default build/plant_map): one run folder per point, results.csv and
 results.json (one row per run: plant, experiment, outcome, metrics, criterion met), and
-plant_map.png (outcome against stiffness, both experiments). Runs are spread over every
-local core (concurrent.futures); a point whose run folder already holds a complete run of
-the same scenario is not run again. Exit status 0, or 1 if a run failed.
+plant_map.png (outcome against stiffness, both experiments). Runs go through the sweep's
+machinery (sil/analysis/nao_sil/sweep/: its Runner over every local core, worker.run_job);
+a point whose run folder still holds its run of the same resolved scenario and build is not
+run again (the cache DIR/runs/). Exit status 0, or 1 if a run failed.
 """
 
 import argparse
-import concurrent.futures as cf
 import csv
 import json
 import os
-import subprocess
 import sys
 
-from nao_sil import layout
 from nao_sil.layout import ROOT
-from nao_sil.report import metrics
+from nao_sil.sweep import worker
+from nao_sil.sweep.resolve import Resolver
+from nao_sil.sweep.runners import Runner, result_ok
+from nao_sil.tools.figures import save
 
 EXPERIMENTS = {
     "ds": "sil/scenarios/ds_push_x_nocpg.ini",
@@ -78,33 +79,48 @@ def judge(exp, m):
     return "stays on one foot", False
 
 
-def run_point(args):
-    profile, stiffness, sole, exp, out_dir, extra = args
-    name = point_name(profile, stiffness, sole, exp)
-    d = os.path.join(out_dir, name)
-    sets = ["model.profile=" + profile, "model.stiffness_scale=%g" % stiffness,
-            "model.sole=" + sole] + list(extra)
-    cmd = layout.command("sil-run") + [os.path.join(ROOT, EXPERIMENTS[exp])]
-    for s in sets:
-        cmd += ["--set", s]
-    cmd += ["--inproc", "--out", d]  # in-process: same outputs as two processes, faster
-    stamp = os.path.join(d, ".sets")
-    want = "\n".join(sets) + "\n"
-    done = os.path.exists(os.path.join(d, "run.json")) and os.path.exists(stamp) and \
-        open(stamp).read() == want
-    if not done:
-        p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           universal_newlines=True)
-        if p.returncode != 0:
-            return {"name": name, "error": p.stdout.strip().splitlines()[-1:]}
-        with open(stamp, "w") as f:
-            f.write(want)
-    m = metrics.compute_dir(d)
+def row_of(profile, stiffness, sole, exp, m):
+    """One baseline run's row of results.csv from its metrics."""
     outcome, ok = judge(exp, m)
-    return {"name": name, "profile": profile, "stiffness_scale": stiffness, "sole": sole,
+    return {"name": point_name(profile, stiffness, sole, exp), "profile": profile,
+            "stiffness_scale": stiffness, "sole": sole,
             "experiment": exp, "outcome": outcome, "criterion_met": ok, "fell": m["fell"],
             "touchdown": m["swing_foot_touchdown"], "forward_lean_rad": m["forward_lean_rad"],
             "backward_swing_rad": m["backward_swing_mag_rad"], "settle_time_s": m["settle_time_s"]}
+
+
+def run_points(points, out_dir, extra, jobs):
+    """Every point (profile, stiffness, sole, experiment) run through the sweep's machinery
+    (its Runner and worker.run_job: a local pool of `jobs` threads, each run in-process, kept
+    as out_dir/NAME/, answered from out_dir/runs/ when that folder still holds it); the rows
+    in the points' order, and the failures [(name, error)]."""
+    build = worker.build_id()
+    res = Resolver(None, build)
+    runner = Runner(out_dir, jobs, None, False, build, len(points), False, retries=0)
+    answers = {}
+    try:
+        for n, (profile, stiffness, sole, exp) in enumerate(points):
+            sets = ["model.profile=" + profile, "model.stiffness_scale=%g" % stiffness,
+                    "model.sole=" + sole] + list(extra)
+            scen = EXPERIMENTS[exp]
+            job = {"key": None, "resolved": None, "scenario": scen, "sets": sets, "row": {},
+                   "prekey": res.prekey(scen, sets),
+                   "keep_dir": os.path.join(out_dir, point_name(profile, stiffness, sole, exp))}
+            ans = runner.submit(job, n)
+            if ans is not None:
+                answers[n] = ans
+        while runner.pending:
+            for job, n, ans in runner.collect():
+                answers[n] = ans
+    finally:
+        runner.close()
+    rows, bad = [], []
+    for n, pt in enumerate(points):
+        if result_ok(answers[n]):
+            rows.append(row_of(*pt, answers[n]["metrics"]))
+        else:
+            bad.append((point_name(*pt), answers[n].get("error")))
+    return rows, bad
 
 
 def plot(rows, path):
@@ -137,9 +153,7 @@ def plot(rows, path):
     fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8)
     fig.suptitle("Baseline map (no CPG): which plants show the paper's baselines", fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 1, 0.95))
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
+    save(fig, path, 110)
 
 
 def main(argv=None):
@@ -151,14 +165,10 @@ def main(argv=None):
     a = ap.parse_args(argv)
     grid = QUICK_GRID if a.quick else GRID
     os.makedirs(a.out, exist_ok=True)
-    jobs = [(p, k, s, e, a.out, a.set) for p in grid for k in grid[p] for s in SOLES[p]
-            for e in EXPERIMENTS]
-    with cf.ProcessPoolExecutor(max_workers=max(1, a.jobs)) as ex:
-        rows = list(ex.map(run_point, jobs))
-    bad = [r for r in rows if "error" in r]
-    for r in bad:
-        print("plant_map: %s failed: %s" % (r["name"], r["error"]), file=sys.stderr)
-    rows = [r for r in rows if "error" not in r]
+    points = [(p, k, s, e) for p in grid for k in grid[p] for s in SOLES[p] for e in EXPERIMENTS]
+    rows, bad = run_points(points, a.out, a.set, max(1, a.jobs))
+    for name, err in bad:
+        print("plant_map: %s failed: %s" % (name, err), file=sys.stderr)
     keys = ["name", "profile", "stiffness_scale", "sole", "experiment", "outcome", "criterion_met",
             "fell", "touchdown", "forward_lean_rad", "backward_swing_rad", "settle_time_s"]
     tmp = os.path.join(a.out, "results.csv.tmp")

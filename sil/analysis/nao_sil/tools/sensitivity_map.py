@@ -17,6 +17,8 @@ import csv
 import os
 import sys
 
+from nao_sil.tools.figures import save
+
 AXES = ("model.contact_stiffness_scale", "model.contact_damping_scale", "model.pid_i_scale",
         "model.pid_d_scale")
 LETTER = {"up": "u", "touchdown": "T", "fell": "F"}
@@ -99,9 +101,7 @@ def figure(grid, path):
     fig.suptitle("Single support on the reference plant: outcome against push force, contact and PID",
                  fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=100)
-    os.replace(tmp, path)
+    save(fig, path, 100)
 
 
 def main(argv=None):

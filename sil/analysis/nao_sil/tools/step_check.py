@@ -22,13 +22,16 @@ import concurrent.futures as cf
 import glob
 import json
 import os
+import re
 import sys
 
 from nao_sil.layout import ROOT
 from nao_sil.sweep import worker
 
-# Each plant's own step (models/nao_plant.h NAO_MOTOR_STEP_S, NAO_WEBOTS_STEP_S, NAO_REF_STEP_S).
-OWN_STEP_S = {"motor": 0.002, "webots": 0.002, "reference": 0.010}
+# Each plant's own step, read from the one place that sets it (models/nao_plant.h: the macro
+# of its profile, as models/nao_sim.c picks it when [model] timestep_s is 0).
+PLANT_HEADER = os.path.join("models", "nao_plant.h")
+STEP_MACRO = {"motor": "NAO_MOTOR_STEP_S", "webots": "NAO_WEBOTS_STEP_S", "reference": "NAO_REF_STEP_S"}
 # The reference plant's 10 ms is the modelled simulator's own step (Webots' basicTimeStep), not
 # an accuracy choice: its rows are reported against the finer step, not judged (docs/model.md
 # "The 2 ms cross-check"), unless --strict.
@@ -39,6 +42,19 @@ REPORTED_ONLY = {"reference"}
 #   angles (forward lean, backward swing) within 5 % of the reference or 0.001 rad;
 #   settle time within 5 % of the reference or 0.05 s.
 TOL = {"time_s": 0.02, "angle_rel": 0.05, "angle_abs_rad": 0.001, "settle_rel": 0.05, "settle_abs_s": 0.05}
+
+
+def own_steps_s():
+    """{profile: its own physics step (s)} from models/nao_plant.h."""
+    with open(os.path.join(ROOT, PLANT_HEADER)) as f:
+        text = f.read()
+    out = {}
+    for profile, macro in STEP_MACRO.items():
+        m = re.search(r"^#define\s+%s\s+([0-9.eE+-]+)\b" % macro, text, re.M)
+        if not m:
+            sys.exit("step-check: %s: no #define %s" % (PLANT_HEADER, macro))
+        out[profile] = float(m.group(1))
+    return out
 
 
 def plant_of(path):
@@ -104,13 +120,14 @@ def main():
     if a.ref_divisor < 2:
         sys.exit("step-check: --ref-divisor must be at least 2")
     jobs = []
+    own_step_s = own_steps_s()
     for sc in scen:
         if not os.path.isfile(sc):
             sys.exit("step-check: %s: no such scenario" % sc)
         plant = plant_of(sc)
-        if plant not in OWN_STEP_S:
+        if plant not in own_step_s:
             sys.exit("step-check: %s: unknown [model] profile %r" % (sc, plant))
-        step = a.step_s or OWN_STEP_S[plant]
+        step = a.step_s or own_step_s[plant]
         name = os.path.splitext(os.path.basename(sc))[0]
         for tag, dt in (("step", step), ("ref", step / a.ref_divisor)):
             jobs.append((name, plant, tag, sc, dt, os.path.join(a.out, "runs")))
