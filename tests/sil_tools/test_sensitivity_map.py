@@ -15,7 +15,7 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from nao_sil.tools import sensitivity_map  # noqa: E402
 
-TOOL = os.path.join(ROOT, "sil", "tools", "sensitivity_map.py")
+TOOL = os.path.join(ROOT, "sil", "analysis", "sensitivity-map")
 AXES = list(sensitivity_map.AXES)
 
 
