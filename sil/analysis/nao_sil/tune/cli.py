@@ -170,44 +170,8 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
     n_prep = ev.prepare()
     run_trials = a.point in (None, "defaults")
     bar = _progress(a, study.trials, before) if run_trials else None
-    ran_now = 0
     try:
-        while run_trials:
-            batch = opt.next_batch()
-            if not batch:
-                break
-            gains = {tr.number: gains_of(study, tr) for tr in batch}
-            with cf.ThreadPoolExecutor(max_workers=len(batch)) as ex:
-                futs = {ex.submit(ev.evaluate, gains[tr.number]): tr for tr in batch}
-                stop = None
-                for f in cf.as_completed(futs):
-                    tr = futs[f]
-                    try:
-                        res = f.result()
-                    except Failed as e:
-                        if e.invalid:
-                            opt.fail(tr, str(e))
-                        else:
-                            stop = "trial %d: %s" % (tr.number, e)
-                        continue
-                    values = [m.value(res) for m in study.objectives]
-                    cons = [m.violation(m.value(res)) for m in study.constraints]
-                    opt.tell(tr, res, values, cons)
-                    ran_now += 1
-                    if bar is not None:
-                        bar.update(1)
-            complete = [t for t in opt.trials() if t.state == S.COMPLETE]
-            txt = _best_text(study, complete)
-            if bar is not None:
-                bar.set_postfix_str(txt)
-            elif not a.no_progress:
-                sys.stderr.write("%s: %d/%d trials, %s\n" % (PROG, sum(1 for t in opt.trials() if opt.finished(t)),
-                                                            study.trials, txt))
-            atomic_write(os.path.join(out, "trials.csv"), trials_csv(study, opt.trials()))
-            if stop:
-                sys.stderr.write("%s: %s; the study stops here (rerun to resume)\n" % (PROG, stop))
-                rc = 1
-                break
+        ran_now, rc = _trials(a, study, opt, ev, bar, out) if run_trials else (0, 0)
     finally:
         if bar is not None:
             bar.close()
@@ -216,47 +180,17 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
     complete = [t for t in trials if t.state == S.COMPLETE]
     defaults_t = next((t for t in complete if t.user_attrs.get("defaults")), None)
     front, ranked = ranking(complete, study)
-    chosen, val, verdict, recommended = None, None, "", False
+    chosen = None
     if a.point not in (None, "defaults"):
         chosen = next((t for t in complete if t.number == int(a.point)), None)
         if chosen is None:
             sys.stderr.write("%s: --point %s: no complete trial %s\n" % (PROG, a.point, a.point))
             return 2
         ranked = [chosen]
-    validator = Validation(study, bench, ev)
+    val, verdict, recommended = None, "", False
     if rc == 0:
-        if not ranked:
-            verdict = "no trial meets the constraints: nothing to recommend; the defaults stay"
-        else:
-            for t in ranked[:study.candidates if run_trials else 1]:
-                chosen = t
-                if defaults_t is not None and gains_of(study, t) == gains_of(study, defaults_t):
-                    verdict = "the defaults are the best point (trial %d): nothing to change" % t.number
-                    break
-                if a.no_validate:
-                    verdict = "trial %d, not validated (--no-validate): not recommended" % t.number
-                    break
-                try:
-                    bar = _run_bar(a, "validate")
-                    bench.bar = bar
-                    val = validator.run(gains_of(study, t))
-                    val["excluded"] = getattr(validator, "excluded", None)
-                except Failed as e:
-                    sys.stderr.write("%s: %s (rerun to resume)\n" % (PROG, e))
-                    rc, val = 1, None
-                    verdict = "trial %d: validation incomplete (a run failed)" % t.number
-                    break
-                finally:
-                    bench.bar = None
-                    if bar is not None:
-                        bar.close()
-                if val["worse"] == 0:
-                    recommended = True
-                    verdict = ("trial %d is recommended: feasible on the training pushes and not worse "
-                               "than the defaults on any held-out push or map direction" % t.number)
-                    break
-                verdict = ("trial %d is not recommended: worse than the defaults on %d held-out "
-                           "pushes or map directions" % (t.number, val["worse"]))
+        chosen, val, verdict, recommended, rc = _choose(a, study, bench, ev, ranked, defaults_t,
+                                                        run_trials, chosen)
     if len(study.objectives) > 1 and complete:
         pareto_figure(out, study, complete, front, chosen, defaults_t)
     per = sorted(set((t.user_attrs.get("result") or {}).get("runs", 0) for t in complete))
@@ -281,6 +215,90 @@ def _run(a, study, build, defaults, out, ident, digest, bench):
     if a.emit and rc == 0:
         return emit(a, study, digest, build, defaults, chosen, recommended, verdict, defaults_t, val)
     return rc
+
+
+def _trials(a, study, opt, ev, bar, out):
+    """The study's batches, each run and told, until it is done or a run fails: (trials run
+    now, exit status)."""
+    S = opt.optuna.trial.TrialState
+    ran_now, rc = 0, 0
+    while True:
+        batch = opt.next_batch()
+        if not batch:
+            break
+        gains = {tr.number: gains_of(study, tr) for tr in batch}
+        with cf.ThreadPoolExecutor(max_workers=len(batch)) as ex:
+            futs = {ex.submit(ev.evaluate, gains[tr.number]): tr for tr in batch}
+            stop = None
+            for f in cf.as_completed(futs):
+                tr = futs[f]
+                try:
+                    res = f.result()
+                except Failed as e:
+                    if e.invalid:
+                        opt.fail(tr, str(e))
+                    else:
+                        stop = "trial %d: %s" % (tr.number, e)
+                    continue
+                values = [m.value(res) for m in study.objectives]
+                cons = [m.violation(m.value(res)) for m in study.constraints]
+                opt.tell(tr, res, values, cons)
+                ran_now += 1
+                if bar is not None:
+                    bar.update(1)
+        complete = [t for t in opt.trials() if t.state == S.COMPLETE]
+        txt = _best_text(study, complete)
+        if bar is not None:
+            bar.set_postfix_str(txt)
+        elif not a.no_progress:
+            sys.stderr.write("%s: %d/%d trials, %s\n" % (PROG, sum(1 for t in opt.trials() if opt.finished(t)),
+                                                        study.trials, txt))
+        atomic_write(os.path.join(out, "trials.csv"), trials_csv(study, opt.trials()))
+        if stop:
+            sys.stderr.write("%s: %s; the study stops here (rerun to resume)\n" % (PROG, stop))
+            rc = 1
+            break
+    return ran_now, rc
+
+
+def _choose(a, study, bench, ev, ranked, defaults_t, run_trials, chosen):
+    """The first of the ranked trials that validates (or the reason there is none):
+    (chosen, validation, verdict, recommended, exit status)."""
+    validator = Validation(study, bench, ev)
+    val, verdict, recommended, rc = None, "", False, 0
+    if not ranked:
+        verdict = "no trial meets the constraints: nothing to recommend; the defaults stay"
+    else:
+        for t in ranked[:study.candidates if run_trials else 1]:
+            chosen = t
+            if defaults_t is not None and gains_of(study, t) == gains_of(study, defaults_t):
+                verdict = "the defaults are the best point (trial %d): nothing to change" % t.number
+                break
+            if a.no_validate:
+                verdict = "trial %d, not validated (--no-validate): not recommended" % t.number
+                break
+            try:
+                bar = _run_bar(a, "validate")
+                bench.bar = bar
+                val = validator.run(gains_of(study, t))
+                val["excluded"] = getattr(validator, "excluded", None)
+            except Failed as e:
+                sys.stderr.write("%s: %s (rerun to resume)\n" % (PROG, e))
+                rc, val = 1, None
+                verdict = "trial %d: validation incomplete (a run failed)" % t.number
+                break
+            finally:
+                bench.bar = None
+                if bar is not None:
+                    bar.close()
+            if val["worse"] == 0:
+                recommended = True
+                verdict = ("trial %d is recommended: feasible on the training pushes and not worse "
+                           "than the defaults on any held-out push or map direction" % t.number)
+                break
+            verdict = ("trial %d is not recommended: worse than the defaults on %d held-out "
+                       "pushes or map directions" % (t.number, val["worse"]))
+    return chosen, val, verdict, recommended, rc
 
 
 def _run_bar(a, desc):

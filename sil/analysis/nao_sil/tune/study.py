@@ -291,7 +291,21 @@ class Study:
         self.path = path
         sec, slines, nlines = read_ini(path)
         self.sections = sec
-        w = lambda ln: "%s:%d" % (path, ln)
+        self.slines = slines
+        st = self._read_study(sec, slines, nlines, seed, trials)
+        # the files the study names (for its hash)
+        self.files = [path]
+        self._read_pushes(sec, slines, st, cli_sets)
+        self._read_params(sec, slines)
+        self._read_measures(sec, slines, st)
+        self._read_validate(sec, plants)
+
+    def _where(self, ln):
+        return "%s:%d" % (self.path, ln)
+
+    def _read_study(self, sec, slines, nlines, seed, trials):
+        """The sections known, [study]'s keys: the sampler, the batches, the baseline; its keys."""
+        path, w = self.path, self._where
         known = STUDY_SECTIONS + ("set", "cases", "axes", "threshold")
         for s, ln in slines.items():
             if s not in known:
@@ -333,9 +347,11 @@ class Study:
             raise TuneError("%s: baseline must be shared or trial" % w(st["baseline"][1]))
         self.defaults_first = _on_off(*((st["defaults_first"][0], w(st["defaults_first"][1]))
                                         if "defaults_first" in st else ("on", "")))
-        # the files the study names (for its hash)
-        self.files = [path]
-        # training pushes
+        return st
+
+    def _read_pushes(self, sec, slines, st, cli_sets):
+        """The training pushes ([cases]/[axes] or train = FILE) and the paper's claim runs, as parts."""
+        path, w = self.path, self._where
         own = [s for s in ("cases", "axes", "threshold") if s in sec]
         self.cli_sets = list(cli_sets)
         sets = [(k, v, ln) for k, v, ln in sec.get("set", [])]
@@ -379,7 +395,10 @@ class Study:
                         w(slines["study"]), n, names[n], p.sweep.path))
                 names[n] = p.sweep.path
         self.point_names = list(names)
-        # gains
+
+    def _read_params(self, sec, slines):
+        """[params]: the gains, none set by a training sweep."""
+        w = self._where
         self.params = []
         for k, v, ln in sec["params"]:
             p = Param(k, v, w(ln), ln)
@@ -395,7 +414,10 @@ class Study:
             self.params.append(p)
         if not self.params:
             raise TuneError("%s: [params] names no gain" % w(slines["params"]))
-        # objectives, constraints
+
+    def _read_measures(self, sec, slines, st):
+        """[objectives] and [constraints], each measurable on the training pushes."""
+        w = self._where
         self.objectives = [Measure(k, v, w(ln), ln, True) for k, v, ln in sec["objectives"]]
         if not self.objectives:
             raise TuneError("%s: [objectives] names no objective" % w(slines["objectives"]))
@@ -408,7 +430,10 @@ class Study:
             self._check_measure(m)
         if self.sampler == "nsga2" and len(self.objectives) < 2:
             raise TuneError("%s: nsga2 is for several objectives (tpe for one)" % w(st["sampler"][1]))
-        # validation
+
+    def _read_validate(self, sec, plants):
+        """[validate]: the held-out sweep and the map, their plants, the candidates."""
+        path, w = self.path, self._where
         va = {k: (v, ln) for k, v, ln in sec.get("validate", [])}
         vkeys = ("heldout", "heldout_plants", "map", "map_plants", "candidates")
         for k, (v, ln) in va.items():
@@ -446,7 +471,6 @@ class Study:
             if not re.fullmatch(r"[1-9][0-9]*", v):
                 raise TuneError("%s: candidates must be an integer >= 1" % w(ln))
             self.candidates = int(v)
-        self.slines = slines
 
     def _sweep(self, p, extra=()):
         try:
