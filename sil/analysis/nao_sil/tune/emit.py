@@ -147,6 +147,17 @@ def summary_md(study, digest, build, trials, complete, front, ranked, chosen, va
     L.append("")
     if not complete:
         return "\n".join(L) + "\n"
+    L += _points_table(study, front, ranked, chosen, defaults_t)
+    if chosen is not None:
+        L += _training_table(chosen, defaults_t)
+    L += _validation_section(study, val, verdict)
+    L += ["", "**Verdict:** %s" % verdict]
+    return "\n".join(L) + "\n"
+
+
+def _points_table(study, front, ranked, chosen, defaults_t):
+    """The defaults and the best point (or the Pareto front) with their gains and measures."""
+    L = []
     show = []
     if defaults_t is not None:
         show.append(("defaults (trial %d)" % defaults_t.number, defaults_t))
@@ -164,25 +175,35 @@ def summary_md(study, digest, build, trials, complete, front, ranked, chosen, va
                                    ["%.4g" % v for v in t.values] + ["%.4g" % v for v in cv]) + " |")
     if len(study.objectives) > 1:
         L += ["", "![Pareto front](pareto.png)"]
-    if chosen is not None:
-        res = chosen.user_attrs["result"]
-        dres = defaults_t.user_attrs["result"] if defaults_t is not None else None
-        L += ["", "## Training pushes: trial %d against the defaults" % chosen.number, ""]
-        L += ["| push | without CPG | with CPG: defaults | with CPG: trial %d | swing defaults / trial (rad) | settle defaults / trial (s) |" % chosen.number,
-              "|---|---|---|---|---|---|"]
-        for name, v in res["points"].items():
-            d = dres["points"].get(name) if dres else None
-            if "outcome" in v:
-                L.append("| %s | %s | %s | %s | %s / %.4f | %s / %.2f |" % (
-                    name, v["baseline_outcome"], d["outcome"] if d else "-", v["outcome"],
-                    _g(d and d["swing_rad"]), v["swing_rad"], _g(d and d["settle_s"]), v["settle_s"]))
-            else:
-                L.append("| %s | %.4g N | %s N | %.4g N | | |" % (name, v["baseline_threshold_n"],
-                                                               _g(d and d["threshold_n"]), v["threshold_n"]))
-        if "claims" in res:
-            L += ["", "Paper claims (with the point's gains): " + "; ".join(
-                "%s: %s" % (t, "holds" if ok else "fails") for t, ok in res["claims"].items()) + "."]
-    L += ["", "## Held-out validation", ""]
+    return L
+
+
+def _training_table(chosen, defaults_t):
+    """The chosen trial against the defaults on every training push, and the paper's claims."""
+    L = []
+    res = chosen.user_attrs["result"]
+    dres = defaults_t.user_attrs["result"] if defaults_t is not None else None
+    L += ["", "## Training pushes: trial %d against the defaults" % chosen.number, ""]
+    L += ["| push | without CPG | with CPG: defaults | with CPG: trial %d | swing defaults / trial (rad) | settle defaults / trial (s) |" % chosen.number,
+          "|---|---|---|---|---|---|"]
+    for name, v in res["points"].items():
+        d = dres["points"].get(name) if dres else None
+        if "outcome" in v:
+            L.append("| %s | %s | %s | %s | %s / %.4f | %s / %.2f |" % (
+                name, v["baseline_outcome"], d["outcome"] if d else "-", v["outcome"],
+                _g(d and d["swing_rad"]), v["swing_rad"], _g(d and d["settle_s"]), v["settle_s"]))
+        else:
+            L.append("| %s | %.4g N | %s N | %.4g N | | |" % (name, v["baseline_threshold_n"],
+                                                           _g(d and d["threshold_n"]), v["threshold_n"]))
+    if "claims" in res:
+        L += ["", "Paper claims (with the point's gains): " + "; ".join(
+            "%s: %s" % (t, "holds" if ok else "fails") for t, ok in res["claims"].items()) + "."]
+    return L
+
+
+def _validation_section(study, val, verdict):
+    """The held-out validation per set and plant (or why it did not run)."""
+    L = ["", "## Held-out validation", ""]
     if val is None:
         L.append("Not run (%s)." % verdict)
     else:
@@ -210,8 +231,7 @@ def summary_md(study, digest, build, trials, complete, front, ranked, chosen, va
                 r["set"], os.path.basename(r["sweep"]), r["plant"], r["points"], cd, cp,
                 "; ".join(r["worse_than_defaults"]) or "none",
                 "; ".join(r["better_than_defaults"]) or "none"))
-    L += ["", "**Verdict:** %s" % verdict]
-    return "\n".join(L) + "\n"
+    return L
 
 
 def emit(a, study, digest, build, defaults, chosen, recommended, verdict, defaults_t, val):
