@@ -3,7 +3,7 @@
 
 usage: sil/analysis/nao_sil/tools/sensitivity_map.py RESULTS.csv [--figure PNG] [--table MD]
 
-Reads the results.csv of sil/sweeps/ss_sensitivity.sweep (sil_sweep.py: push force x the
+Reads the results.csv of sil/sweeps/ss_sensitivity.sweep (sil/analysis/sil-sweep: push force x the
 contact's spring and damper scales x the PID's I and D terms, each point with and without the
 CPG) and writes, per plant variant, the outcome of both runs at every force and the window of
 forces where the paper's claim holds: the baseline puts the lifted foot down without falling
