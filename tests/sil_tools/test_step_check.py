@@ -2,9 +2,11 @@
 """sil/analysis/nao_sil/tools/step_check.py: its tolerances judge as docs/model.md "Physics step" states
 (synthetic metrics on both sides of each bound), and one real pair of runs (the smoke
 scenario, motor plant, 2 s, at 2 ms and at 1 ms) gives a table row within tolerance and
-exit status 0; a missing scenario is an error naming it.
+exit status 0; a missing scenario is an error naming it; each plant's own step as the tool
+reads it from models/nao_plant.h is the step sil-sim runs at (keep_dir of the sweep's worker).
 usage: test_step_check.py   (environment: SIL_BIN_DIR, SIL_SCENE as for sil-run)
 """
+import json
 import os
 import subprocess
 import sys
@@ -47,6 +49,28 @@ class Judge(unittest.TestCase):
         self.assertIn("swing_foot_touchdown", step_check.judge(m(), ref))
         self.assertIn("fell", step_check.judge(m(fell=True, fell_time_s=5.4, settle_time_s=None), m()))
         self.assertIn("settle_time_s", step_check.judge(m(settle_time_s=None), m()))
+
+
+class OwnStep(unittest.TestCase):
+    def test_header_step_is_the_plants(self):
+        """The step read from models/nao_plant.h is the one sil-sim takes when [model]
+        timestep_s is 0: a run of each plant at its own step makes tick_s / step physics
+        steps a tick (run.json; the stand-up adds a few, hence the rounding)."""
+        from nao_sil.sweep import worker
+        own = step_check.own_steps_s()
+        self.assertEqual(sorted(own), ["motor", "reference", "webots"])
+        with tempfile.TemporaryDirectory() as d:
+            for profile, step_s in sorted(own.items()):
+                ans = worker.run_job({"key": None, "check": True, "inproc": True,
+                                      "scenario": os.path.join("tests", "sil", "smoke.ini"),
+                                      "sets": ["model.profile=" + profile],
+                                      "keep_dir": os.path.join(d, profile)})
+                self.assertTrue(ans["ok"], ans["error"])
+                with open(os.path.join(d, profile, "run.json")) as f:
+                    r = json.load(f)
+                self.assertEqual(r["scenario"]["model"]["timestep_s"], 0)
+                self.assertEqual(round(r["physics_us_per_tick"]["steps_per_tick"]),
+                                 round(r["tick_s"] / step_s), profile)
 
 
 class RealPair(unittest.TestCase):
