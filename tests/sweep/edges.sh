@@ -81,7 +81,7 @@ $SW "$OUT/worse.sweep" --out "$OUT/worse" > "$OUT/worse2.log" 2>&1; rc=$?
 children() { ps -o pid= --ppid "$1" 2>/dev/null; }
 wait_runs() { # until the sweep $1 has sil-runs going (at most 10 s)
   i=0; while [ $i -lt 100 ]; do
-    for c in $(children "$1"); do grep -q sil_run.py "/proc/$c/cmdline" 2>/dev/null && return 0; done
+    for c in $(children "$1"); do grep -q "sil/analysis/sil-run" "/proc/$c/cmdline" 2>/dev/null && return 0; done
     sleep 0.1; i=$((i + 1)); done
   return 1
 }
@@ -90,7 +90,7 @@ $SW tests/sweep/slow.sweep --set scenario.duration_s=200 --out "$OUT/k9" --jobs 
 P=$!
 wait_runs $P || { cat "$OUT/k9.log"; fail "SIGKILL: no sil-run started"; }
 sleep 0.5
-kids=$(for c in $(children $P); do grep -q sil_run.py "/proc/$c/cmdline" 2>/dev/null && echo $c; done)
+kids=$(for c in $(children $P); do grep -q "sil/analysis/sil-run" "/proc/$c/cmdline" 2>/dev/null && echo $c; done)
 left=$(pwd)/build/sweep-tmp
 mine=$(for k in $kids; do tr '\0' '\n' < /proc/$k/cmdline | sed -n "s|^\($left/[^/]*\)/run\$|\1|p"; done)
 [ -n "$mine" ] || fail "SIGKILL: the runs' folders not found under $left"
