@@ -3,7 +3,7 @@
 
 usage: sil/analysis/nao_sil/tools/sensitivity_map.py RESULTS.csv [--figure PNG] [--table MD]
 
-Reads the results.csv of sil/sweeps/ss_sensitivity.sweep (sil_sweep.py: push force x the
+Reads the results.csv of sil/sweeps/ss_sensitivity.sweep (sil/analysis/sil-sweep: push force x the
 contact's spring and damper scales x the PID's I and D terms, each point with and without the
 CPG) and writes, per plant variant, the outcome of both runs at every force and the window of
 forces where the paper's claim holds: the baseline puts the lifted foot down without falling
@@ -16,6 +16,8 @@ import collections
 import csv
 import os
 import sys
+
+from nao_sil.tools.figures import save
 
 AXES = ("model.contact_stiffness_scale", "model.contact_damping_scale", "model.pid_i_scale",
         "model.pid_d_scale")
@@ -99,9 +101,7 @@ def figure(grid, path):
     fig.suptitle("Single support on the reference plant: outcome against push force, contact and PID",
                  fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=100)
-    os.replace(tmp, path)
+    save(fig, path, 100)
 
 
 def main(argv=None):
