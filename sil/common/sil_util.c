@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -118,6 +119,25 @@ int64_t sil_proc_cpu_ns(int pid)
     if (!p || sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &ut, &stt) != 2)
         return 0;
     return (int64_t)((double)(ut + stt) * 1e9 / (double)sysconf(_SC_CLK_TCK));
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+void sil_sort_doubles(double *v, size_t n)
+{
+    qsort(v, n, sizeof *v, cmp_double);
+}
+
+double sil_quantile(const double *sorted, size_t n, double q)
+{
+    size_t i;
+    if (n == 0) return NAN;
+    i = (size_t)floor(q * (double)(n - 1) + 0.5);
+    return sorted[i < n ? i : n - 1];
 }
 
 uint64_t sil_fnv1a(const void *data, size_t n, uint64_t h)

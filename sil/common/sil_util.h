@@ -41,6 +41,11 @@ int64_t sil_cpu_ns(void);
 /* CPU time (user + system) of process pid so far, ns, from /proc; 0 if unknown. */
 int64_t sil_proc_cpu_ns(int pid);
 
+/* Sort v ascending in place; the q-quantile (0..1) of a sorted array, nearest rank (NaN when
+   empty): the latency figures of sil-pil and sil-lola. */
+void sil_sort_doubles(double *v, size_t n);
+double sil_quantile(const double *sorted, size_t n, double q);
+
 /* FNV-1a 64-bit hash. */
 uint64_t sil_fnv1a(const void *data, size_t n, uint64_t h);
 #define SIL_FNV_OFFSET 0xcbf29ce484222325ull

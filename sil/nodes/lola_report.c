@@ -13,12 +13,6 @@
 
 /* ---- report ------------------------------------------------------------------------------------ */
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* p50, p99, max of v (sorted in place) */
 static void stats3(double *v, size_t n, double out[3])
 {
@@ -26,9 +20,9 @@ static void stats3(double *v, size_t n, double out[3])
         out[0] = out[1] = out[2] = NAN;
         return;
     }
-    qsort(v, n, sizeof *v, cmp_double);
-    out[0] = v[(size_t)floor(0.5 * (double)(n - 1) + 0.5)];
-    out[1] = v[(size_t)floor(0.99 * (double)(n - 1) + 0.5)];
+    sil_sort_doubles(v, n);
+    out[0] = sil_quantile(v, n, 0.5);
+    out[1] = sil_quantile(v, n, 0.99);
     out[2] = v[n - 1];
 }
 

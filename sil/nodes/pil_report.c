@@ -16,20 +16,6 @@ typedef struct {
     uint32_t bridge_rej;
 } figures_t;
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double quantile(const double *sorted, size_t n, double q)
-{
-    size_t i;
-    if (n == 0) return NAN;
-    i = (size_t)floor(q * (double)(n - 1) + 0.5);
-    return sorted[i < n ? i : n - 1];
-}
-
 static void figures(const pil_t *b, figures_t *g)
 {
     g->s = NULL;
@@ -43,7 +29,7 @@ static void figures(const pil_t *b, figures_t *g)
         g->s = malloc(b->n_rtt * sizeof *g->s);
         if (g->s) {
             memcpy(g->s, b->rtt_us, b->n_rtt * sizeof *g->s);
-            qsort(g->s, b->n_rtt, sizeof *g->s, cmp_double);
+            sil_sort_doubles(g->s, b->n_rtt);
         }
         for (size_t i = 0; i < b->n_rtt; i++) g->sum += b->rtt_us[i];
     }
@@ -56,8 +42,8 @@ static void print_line(const pil_t *b, const figures_t *g)
                     "p99 %.0f, max %.0f): target %.0f us (ctl_step %.0f us), serial %.0f us; "
                     "%.0f frames/s; frame errors: target rejected %u, bridge rejected %u; "
                     "retries %lld, unanswered %lld, target resets %lld\n",
-            (long long)b->n_rtt, n ? sum / n : NAN, s ? quantile(s, b->n_rtt, 0.5) : NAN,
-            s ? quantile(s, b->n_rtt, 0.99) : NAN, s ? s[b->n_rtt - 1] : NAN, g->proc_us, g->step_us,
+            (long long)b->n_rtt, n ? sum / n : NAN, s ? sil_quantile(s, b->n_rtt, 0.5) : NAN,
+            s ? sil_quantile(s, b->n_rtt, 0.99) : NAN, s ? s[b->n_rtt - 1] : NAN, g->proc_us, g->step_us,
             n ? sum / n - g->proc_us : NAN, sum > 0 ? n / (sum * 1e-6) : NAN,
             (unsigned)b->last_link.rx_rejected, (unsigned)g->bridge_rej,
             (long long)b->retries_done, (long long)b->unanswered, (long long)b->resets);
@@ -72,9 +58,9 @@ static void json_times(FILE *f, const pil_t *b, const figures_t *g, double wall_
     fputs(",\n  \"round_trip_us\": {\"mean\": ", f);
     sil_json_num(f, n ? sum / n : NAN);
     fputs(", \"median\": ", f);
-    sil_json_num(f, s ? quantile(s, b->n_rtt, 0.5) : NAN);
+    sil_json_num(f, s ? sil_quantile(s, b->n_rtt, 0.5) : NAN);
     fputs(", \"p99\": ", f);
-    sil_json_num(f, s ? quantile(s, b->n_rtt, 0.99) : NAN);
+    sil_json_num(f, s ? sil_quantile(s, b->n_rtt, 0.99) : NAN);
     fputs(", \"max\": ", f);
     sil_json_num(f, s ? s[b->n_rtt - 1] : NAN);
     fputs("},\n  \"target_us\": {\"processing\": ", f);
