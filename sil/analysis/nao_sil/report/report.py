@@ -41,9 +41,7 @@ import sys
 from nao_sil import runfolder
 from nao_sil.report import figures
 from nao_sil.report.claims import extra_claims, paper_claims
-# sil-sweep, sil-tune and the tests judge runs through this module: its verdicts, by name
-from nao_sil.report.claims import calibration, claims_ds, claims_ss, worse, worse_motion  # noqa: F401
-from nao_sil.report.runs import PAPER_EXPERIMENTS, experiment_key, load_set  # noqa: F401
+from nao_sil.report.runs import load_set
 from nao_sil.report.strips import compress_png
 from nao_sil.report.tables import (bench_table, extra_table, md_table, narrative, paper_table,
                                    plant_section, push_text, shipped_cpg_section, video_links)

@@ -146,7 +146,7 @@ def _threshold_table(sweep, points, thr):
 
 
 def _cpg_table(points, trows):
-    from nao_sil.report import report
+    from nao_sil.report import claims
     by = {(r["point"], r["controller"]): r for r in trows}
     L = ["## With and without the CPG", "",
          "| point | without CPG | with CPG | backward swing without / with (rad) | settle without / with (s) | verdict |",
@@ -157,7 +157,7 @@ def _cpg_table(points, trows):
         if not n or not y:
             L.append("| %s | failed | | | | |" % label(pt))
             continue
-        w, b, wm = report.worse(n, y), report.worse(y, n), report.worse_motion(n, y)
+        w, b, wm = claims.worse(n, y), claims.worse(y, n), claims.worse_motion(n, y)
         worse, better, motion = worse + w, better + b, motion + bool(wm)
         st = lambda r: "never" if r["settle_time_s"] is None else "%.2f" % r["settle_time_s"]
         L.append("| %s | %s | %s | %.3f / %.3f | %s / %s | %s |" % (
@@ -172,7 +172,7 @@ def _cpg_table(points, trows):
 def worse_points(sweep, points, trows, thr):
     """Labels of the points where the CPG does worse than the baseline: a grid point whose
     run with the CPG falls or touches down where the run without does not
-    (report.worse), or a threshold point where the CPG survives a smaller force."""
+    (claims.worse), or a threshold point where the CPG survives a smaller force."""
     if set(sweep.controllers) != {"cpg", "nocpg"}:
         return []
     out = []
@@ -184,11 +184,11 @@ def worse_points(sweep, points, trows, thr):
             if (b["survived_n"] or -1.0) < (a["survived_n"] or -1.0):
                 out.append(label(pt))
         return out
-    from nao_sil.report import report
+    from nao_sil.report import claims
     by = {(r["point"], r["controller"]): r for r in trows}
     for i, pt in enumerate(points):
         n, y = by.get((i, "nocpg")), by.get((i, "cpg"))
-        if n and y and report.worse(n, y):
+        if n and y and claims.worse(n, y):
             out.append(label(pt))
     return out
 

@@ -66,7 +66,7 @@ _STOP = threading.Event()     # interrupt(): no new run starts
 _RUNNING = set()              # the sil-run processes of this process's jobs
 _LOCK = threading.Lock()
 _CLEANED = False
-LEGACY_STALE_S = 3600.0       # a folder without .lock (an older sweep_run) this old is stale
+LEGACY_STALE_S = 3600.0       # a folder without .lock (left by an older version of this worker) this old is stale
 
 
 def tmp_root():
@@ -91,7 +91,7 @@ def remove_stale(root=None):
         except FileNotFoundError:
             try:
                 if time.time() - os.stat(d).st_mtime < LEGACY_STALE_S:
-                    continue   # being made right now, or by an older sweep_run still running
+                    continue   # being made right now, or by an older version of this worker still running
             except OSError:
                 continue
             shutil.rmtree(d, ignore_errors=True)

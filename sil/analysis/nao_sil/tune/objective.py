@@ -102,7 +102,7 @@ def run_metrics(job, ans):
 
 def grid_values(c, b):
     """The quantities of one push from its CPG run c and its baseline b (metrics dicts)."""
-    from nao_sil.report import report
+    from nao_sil.report import claims
     swing = lambda m: m["backward_swing_mag_rad"] or 0.0
     settle = lambda m: m["settle_time_s"] if m["settle_time_s"] is not None else m["time_left_s"]
     td = lambda m: bool(m["support"] != "double" and m["swing_foot_touchdown"])
@@ -112,9 +112,9 @@ def grid_values(c, b):
             "settle_s": settle(c),
             "settle_excess_s": max(0.0, settle(c) - settle(b)),
             "lean_rad": c["forward_lean_rad"] or 0.0,
-            "worse": float(report.worse(b, c)),
-            "better": float(report.worse(c, b)),
-            "motion_worse": float(bool(report.worse_motion(b, c))),
+            "worse": float(claims.worse(b, c)),
+            "better": float(claims.worse(c, b)),
+            "motion_worse": float(bool(claims.worse_motion(b, c))),
             "fell": float(bool(c["fell"])),
             "touchdown": float(td(c)),
             "outcome": outcome({"support": c["support"]}, c),
@@ -122,12 +122,12 @@ def grid_values(c, b):
 
 
 def claims_of(names, support, runs):
-    """The paper's claims (report.claims_ds, claims_ss) from the claim runs: {text: holds}."""
-    from nao_sil.report import report
+    """The paper's claims (claims.claims_ds, claims_ss) from the claim runs: {text: holds}."""
+    from nao_sil.report import claims
     out = {}
     for n in names:
         c, b = runs[n]
-        f = report.claims_ds if support[n] == "double" else report.claims_ss
+        f = claims.claims_ds if support[n] == "double" else claims.claims_ss
         for text, ok, _ in f(b, c):
             out[text] = bool(ok)
     return out

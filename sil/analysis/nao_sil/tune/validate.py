@@ -118,13 +118,13 @@ class Validation:
                     counts[who] = {q: int(sum(v[q] for v in vals)) for q in ("worse", "better", "motion_worse")}
                     counts[who]["swing_rad"] = sum(v["swing_rad"] for v in vals) / max(1, len(vals))
                     counts[who]["settle_s"] = sum(v["settle_s"] for v in vals) / max(1, len(vals))
-                from nao_sil.report import report
+                from nao_sil.report import claims
                 for i, name in enumerate(part.names):
-                    if report.worse(m["defaults"][i], m["point"][i]):
+                    if claims.worse(m["defaults"][i], m["point"][i]):
                         r["worse_than_defaults"].append("%s: %s, defaults %s" % (
                             name, outcome(m["point"][i], m["point"][i]),
                             outcome(m["defaults"][i], m["defaults"][i])))
-                    elif report.worse(m["point"][i], m["defaults"][i]):
+                    elif claims.worse(m["point"][i], m["defaults"][i]):
                         r["better_than_defaults"].append("%s: %s, defaults %s" % (
                             name, outcome(m["point"][i], m["point"][i]),
                             outcome(m["defaults"][i], m["defaults"][i])))
