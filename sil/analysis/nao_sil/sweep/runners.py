@@ -9,6 +9,7 @@ import re
 import sys
 import threading
 
+from nao_sil import layout
 from nao_sil.sweep import worker
 from nao_sil.sweep.spec import PROG, SweepError
 
@@ -62,7 +63,7 @@ class Runner:
         prekey -> key, written when such a run ends); if unknown, the worker resolves it."""
         # a run kept as a folder of the caller's naming (keep_dir) is answered from the cache
         # only while that folder holds it
-        fresh = job.get("keep_dir") and not os.path.exists(os.path.join(job["keep_dir"], "run.json"))
+        fresh = job.get("keep_dir") and not os.path.exists(layout.in_run(job["keep_dir"], layout.RUN_JSON))
         if job["key"] is None and not fresh:
             p = os.path.join(self.index_dir, job["prekey"])
             if os.path.exists(p):
