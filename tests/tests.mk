@@ -21,3 +21,7 @@ TEST_PROGRAMS += $(UNIT_TESTS)
 -include tests/docs/docs.mk
 -include tests/fuzz/fuzz.mk
 -include tests/lola/lola_tests.mk
+
+# The structure the code keeps (docs/architecture.md "The tree"): short C functions, short
+# files in sil/, no sys.path edits (tests/structure/check_structure.py; under a second).
+TEST_SCRIPTS += "$(PYTHON) tests/structure/check_structure.py"
