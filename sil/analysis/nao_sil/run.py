@@ -48,7 +48,7 @@ import tempfile
 
 from nao_sil import layout
 from nao_sil.run_netns import find_ip, namespace_cmd, supervise
-from nao_sil.run_record import (EXIT_FAIL, EXIT_INPUT, EXIT_NONS, EXIT_OK, PROG,  # noqa: F401
+from nao_sil.run_record import (EXIT_FAIL, EXIT_INPUT, EXIT_OK,
                                 check_out, clean_stale, install, judge, read_sim_json, say,
                                 write_failed)
 from nao_sil.run_supervise import SIGNALS, inner

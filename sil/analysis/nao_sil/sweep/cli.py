@@ -35,6 +35,7 @@ import os
 import signal
 import sys
 
+from nao_sil import layout
 from nao_sil.layout import ROOT
 from nao_sil.sweep import worker
 from nao_sil.sweep.maps import figures
@@ -138,8 +139,8 @@ def prepare(a, st):
     out = a.out or os.path.join(ROOT, "build", "sweep", sweep.name)
     check_out(out)
     for f in ("sil-sim", "sil-ctl"):
-        if not os.access(os.path.join(worker.bin_dir(), f), os.X_OK):
-            raise SweepError("%s: %s not built (make)" % (PROG, os.path.join(worker.bin_dir(), f)))
+        if not os.access(os.path.join(layout.bin_dir(), f), os.X_OK):
+            raise SweepError("%s: %s not built (make)" % (PROG, os.path.join(layout.bin_dir(), f)))
     if a.scheduler:
         st["client"] = connect(a.scheduler, a.connect_timeout)
     build = worker.build_id()

@@ -30,7 +30,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -43,14 +42,13 @@ METRICS = ("fell", "fell_time_s", "swing_foot_touchdown", "swing_foot_touchdown_
            "forward_lean_rad", "backward_swing_mag_rad", "settle_time_s")
 
 
-bin_dir, scene = layout.bin_dir, layout.scene
 
 
 def build_id():
     """sha256 of what decides a run besides its scenario: both nodes and the model files."""
     h = hashlib.sha256()
-    sc = scene()
-    files = [os.path.join(bin_dir(), "sil-sim"), os.path.join(bin_dir(), "sil-ctl"), sc]
+    sc = layout.scene()
+    files = [os.path.join(layout.bin_dir(), "sil-sim"), os.path.join(layout.bin_dir(), "sil-ctl"), sc]
     mdir = os.path.dirname(sc)
     files += sorted(os.path.join(mdir, f) for f in os.listdir(mdir) if f.endswith(".xml")
                     and os.path.join(mdir, f) != sc)
@@ -127,8 +125,8 @@ def interrupt(sig=signal.SIGINT):
 def check(scenario, sets):
     """sil-sim --check: (True, the resolved scenario without its file path) or (False, the
     last line of its message)."""
-    cmd = [os.path.join(bin_dir(), "sil-sim"), os.path.join(ROOT, scenario), "--check",
-           "--scene", scene()]
+    cmd = [os.path.join(layout.bin_dir(), "sil-sim"), os.path.join(ROOT, scenario), "--check",
+           "--scene", layout.scene()]
     for s in sets:
         cmd += ["--set", s]
     p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,

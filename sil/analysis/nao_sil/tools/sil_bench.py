@@ -19,7 +19,7 @@ import sys
 
 from nao_sil import layout
 from nao_sil.layout import ROOT
-SCENARIO = os.path.join(ROOT, "sil", "scenarios", "ds_push_x_cpg.ini")
+SCENARIO = os.path.join(layout.SCENARIO_DIR, "ds_push_x_cpg.ini")
 CASES = [(plant, mode) for plant in ("reference", "webots", "motor") for mode in ("udpm", "inproc")]
 
 

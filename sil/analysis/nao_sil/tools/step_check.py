@@ -25,6 +25,7 @@ import os
 import re
 import sys
 
+from nao_sil import layout
 from nao_sil.layout import ROOT
 from nao_sil.sweep import worker
 
@@ -115,8 +116,8 @@ def main():
     ap.add_argument("--step-s", type=float, default=0.0, help="the step to check (default: each plant's own)")
     ap.add_argument("--strict", action="store_true", help="every scenario counts for the exit status")
     a = ap.parse_args()
-    scen = a.scenarios or sorted(glob.glob(os.path.join(ROOT, "sil", "scenarios", "*.ini"))) + \
-        sorted(glob.glob(os.path.join(ROOT, "sil", "scenarios", "extra", "*.ini")))
+    scen = a.scenarios or sorted(glob.glob(os.path.join(layout.SCENARIO_DIR, "*.ini"))) + \
+        sorted(glob.glob(os.path.join(layout.SCENARIO_DIR, "extra", "*.ini")))
     if a.ref_divisor < 2:
         sys.exit("step-check: --ref-divisor must be at least 2")
     jobs = []
@@ -151,7 +152,7 @@ def main():
             failed += 1
             continue
         bad = judge(x, ref)
-        paper = os.path.dirname(os.path.abspath(sc)) == os.path.join(ROOT, "sil", "scenarios")
+        paper = os.path.dirname(os.path.abspath(sc)) == layout.SCENARIO_DIR
         judged = js[1] not in REPORTED_ONLY or a.strict
         failed += 1 if bad and judged and (paper or a.strict) else 0
         rows.append({"scenario": name, "paper": paper, "plant": js[1], "judged": judged, "step_s": js[4],

@@ -42,6 +42,7 @@ import os
 import re
 import sys
 
+from nao_sil import layout
 from nao_sil.layout import ROOT
 from nao_sil.sweep import worker
 from nao_sil.sweep.resolve import Resolver
@@ -81,8 +82,8 @@ def main(argv=None):
     try:
         study = Study(a.study, a.set, a.seed, a.trials, a.plants)
         for f in ("sil-sim", "sil-ctl"):
-            if not os.access(os.path.join(worker.bin_dir(), f), os.X_OK):
-                raise TuneError("%s: %s not built (make)" % (PROG, os.path.join(worker.bin_dir(), f)))
+            if not os.access(os.path.join(layout.bin_dir(), f), os.X_OK):
+                raise TuneError("%s: %s not built (make)" % (PROG, os.path.join(layout.bin_dir(), f)))
         build = worker.build_id()
         defaults = controller_defaults()
         for p in study.params:

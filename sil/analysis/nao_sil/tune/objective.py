@@ -8,7 +8,7 @@ import os
 import subprocess
 import threading
 
-from nao_sil.sweep import worker
+from nao_sil import layout
 from nao_sil.sweep.resolve import Resolver, outcome
 from nao_sil.sweep.runners import Runner, run_grid
 from nao_sil.sweep.threshold import run_threshold
@@ -17,7 +17,7 @@ from nao_sil.tune.study import NOT_PUSH, PROG, SWING_FLOOR_RAD, TuneError, fmt_g
 
 def controller_defaults():
     """{NAME: default} of every controller parameter (sil-ctl --params)."""
-    exe = os.path.join(worker.bin_dir(), "sil-ctl")
+    exe = os.path.join(layout.bin_dir(), "sil-ctl")
     p = subprocess.run([exe, "--params"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                        universal_newlines=True)
     if p.returncode != 0:
