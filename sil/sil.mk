@@ -46,9 +46,11 @@ SIL_CTL  := $(SIL_DIR)/sil-ctl
 SIL_BINS := $(SIL_SIM) $(SIL_CTL)
 
 # The Python package that drives and reads runs (sil/analysis/nao_sil/): a run is redone when
-# the part that starts the nodes changes (run.py, layout.py and the command sil-run).
+# the part that starts the nodes changes (the command sil-run, the supervisor run.py and
+# run_*.py, and layout.py), not when a reader of runs does.
 SIL_RUN_CMD  := sil/analysis/sil-run
-SIL_RUN_DEPS := $(SIL_RUN_CMD) $(wildcard sil/analysis/nao_sil/*.py)
+SIL_RUN_DEPS := $(SIL_RUN_CMD) $(addprefix sil/analysis/nao_sil/,__init__.py layout.py run.py) \
+                $(wildcard sil/analysis/nao_sil/run_*.py)
 
 # One object rule for every folder: build/sil/obj/<folder>/<name>.o from sil/<folder>/<name>.c.
 $(SIL_OBJ)/%.o: sil/%.c $(SIL_GEN_STAMP)
