@@ -106,8 +106,6 @@ cmp -s "$OUT/local/trials.csv" "$OUT/dask/trials.csv" || { diff "$OUT/local/tria
 dask_stop
 
 # ---- killed with a trial in flight, then resumed ------------------------------------------
-$TUNE tests/tune/tiny.study --out "$OUT/killed" --jobs 2 --no-validate > "$OUT/killed1.log" 2>&1 &
-TP=$!
 state() {   # complete running: the trials' states in the study's storage
   $PY -c '
 import glob, sqlite3, sys
@@ -119,14 +117,23 @@ try:
 except Exception:
     print(0, 0)' "$OUT/killed"
 }
+# The states are read again once the study is dead: a trial can end between the reading that
+# decides the kill and the kill itself. An attempt whose in-flight trial ended so is made again.
 caught=
-for i in $(seq 1 600); do
+for attempt in 1 2 3; do
+  rm -rf "$OUT/killed"
+  $TUNE tests/tune/tiny.study --out "$OUT/killed" --jobs 2 --no-validate > "$OUT/killed1.log" 2>&1 &
+  TP=$!
+  for i in $(seq 1 600); do
+    set -- $(state)
+    if [ "$1" -ge 3 ] && [ "$2" -ge 1 ]; then kill -9 $TP; break; fi
+    kill -0 $TP 2>/dev/null || break
+    sleep 0.05
+  done
+  wait $TP 2>/dev/null; TP=
   set -- $(state)
-  if [ "$1" -ge 3 ] && [ "$2" -ge 1 ]; then kill -9 $TP; caught="$1 complete, $2 running"; break; fi
-  kill -0 $TP 2>/dev/null || break
-  sleep 0.05
+  if [ "$1" -ge 3 ] && [ "$2" -ge 1 ]; then caught="$1 complete, $2 running"; break; fi
 done
-wait $TP 2>/dev/null; TP=
 [ -n "$caught" ] || fail "the study ended before it could be killed with a trial in flight"
 $TUNE tests/tune/tiny.study --out "$OUT/killed" --jobs 2 --no-validate > "$OUT/killed2.log" 2>&1 || { cat "$OUT/killed2.log"; fail "resume"; }
 done_before=${caught%% *}
